@@ -1,0 +1,249 @@
+"""Every physical constant of the simulator, as named, documented, validated fields.
+
+Sources are tagged as in ``shared/design/model.md``: **P** stated in the paper (Purushottam et al.,
+"Heavy lifting tasks via haptic teleoperation of a wheeled humanoid"), **L** a working value of the
+same lab, **S** our choice, with the reason. The MJCF (``teleop_env.assets.mjcf``) and the
+controllers are generated from these values, so the two can never disagree.
+
+Conventions: SI units; x forward, z up; pitch angles positive when the robot leans forward (a
+rotation about +y); arm angles as in the paper's Eq. 8: ``phi_1 = 0`` points the upper arm along the
+body axis (up), ``phi_1 = pi/2`` points it forward, and the elbow ``phi_2`` is relative to it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+G = 9.81  # m/s^2, standard gravity
+
+
+def param(default: Any, unit: str, source: str, lo: float | None = None, hi: float | None = None):
+    """A dataclass field with its unit, its source and the closed range it must lie in."""
+    return field(default=default, metadata={"unit": unit, "source": source, "lo": lo, "hi": hi})
+
+
+def _check_number(owner: str, name: str, value: Any, lo: float | None, hi: float | None) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
+    if lo is not None and value < lo:
+        raise ValueError(f"{owner}.{name} = {value!r} is below its minimum {lo}")
+    if hi is not None and value > hi:
+        raise ValueError(f"{owner}.{name} = {value!r} is above its maximum {hi}")
+
+
+class Validated:
+    """Mixin: check every field against its metadata range at construction."""
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
+            if isinstance(value, tuple):
+                for i, v in enumerate(value):
+                    _check_number(owner, f"{f.name}[{i}]", v, lo, hi)
+            elif isinstance(value, int | float):
+                _check_number(owner, f.name, value, lo, hi)
+        self.validate()
+
+    def validate(self) -> None:
+        """Cross-field checks of a subclass."""
+
+    def replace(self, **changes: Any):
+        """A copy with some fields changed; unknown names raise ``TypeError`` naming them."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def describe(cls) -> list[tuple[str, Any, str, str]]:
+        """(name, default, unit, source) for every field, for documentation."""
+        return [
+            (f.name, f.default, f.metadata["unit"], f.metadata["source"])
+            for f in dataclasses.fields(cls)
+        ]
+
+
+@dataclass(frozen=True)
+class RobotParams(Validated):
+    """SATYRR's body (model.md §1). Masses add up to ``m_R``."""
+
+    m_R: float = param(11.9, "kg", "P: 2.5 kg payload is 21 % of the robot mass", lo=1e-3)
+    r_w: float = param(0.06, "m", "L: wheel radius", lo=1e-3)
+    b_w: float = param(0.212, "m", "L: wheel track, centre to centre", lo=1e-3)
+    m_w: float = param(0.33, "kg", "S: one wheel with its hub", lo=1e-3)
+    wheel_width: float = param(0.03, "m", "S: visual width of a wheel", lo=1e-3)
+    m_base: float = param(0.6, "kg", "S: leg links and hubs, lumped at the axle", lo=0.0)
+    m_upper_arm: float = param(0.25, "kg", "S: light servo arm (one upper arm)", lo=1e-3)
+    m_forearm: float = param(0.25, "kg", "S: one forearm with its passive gripper", lo=1e-3)
+    L_1: float = param(0.119, "m", "L: upper arm", lo=1e-3)
+    L_2: float = param(0.29, "m", "L: forearm with gripper", lo=1e-3)
+    shoulder_half_width: float = param(0.12, "m", "L: body centre to shoulder", lo=1e-3)
+    L_b_nom: float = param(0.46, "m", "S: wheel axle to shoulder at nominal height (lab model)")
+    h_R_nom: float = param(0.40, "m", "S: nominal CoM height above the axle", lo=0.05)
+    h_R_min: float = param(0.28, "m", "S: lowest CoM height (legs folded)", lo=0.05)
+    h_R_max: float = param(0.43, "m", "S: highest CoM height (legs stretched)", lo=0.05)
+    torso_size: tuple = param((0.16, 0.22, 0.30), "m", "S: torso box depth, width, height", lo=1e-3)
+    I_b: float = param(
+        0.25, "kg m^2", "L: body pitch inertia about its CoM at nominal height", lo=1e-4
+    )
+    tau_wheel: float = param(7.0, "N m", "L: wheel torque limit", lo=1e-3)
+    tau_leg: float = param(17.0, "N m", "L: hip/knee torque limit", lo=1e-3)
+    leg_link: float = param(0.15, "m", "L: thigh and shin length", lo=1e-3)
+    tau_shoulder: float = param(
+        12.0, "N m", "S: holds 1.25 kg per hand at full reach, twice over", lo=1e-3
+    )
+    tau_elbow: float = param(
+        8.0, "N m", "S: holds 1.25 kg per hand on the forearm, twice over", lo=1e-3
+    )
+    tau_roll: float = param(10.0, "N m", "S: shoulder roll, squeezes the object", lo=1e-3)
+    phi_1_range: tuple = param((-0.5, 3.3), "rad", "S: shoulder pitch, from overhead to behind")
+    phi_2_range: tuple = param((-2.6, 0.3), "rad", "S: elbow, negative flexes the forearm forward")
+    roll_range: tuple = param((-0.3, 0.3), "rad", "S: shoulder roll (positive opens the arms)")
+    pad_friction: float = param(1.0, "-", "S: rubber pad on cardboard/steel (model.md §7)", lo=0.0)
+    wheel_friction: float = param(
+        1.0, "-", "S: rubber on floor; no slip at the controller's accelerations", lo=0.0
+    )
+
+    def validate(self) -> None:
+        if not self.h_R_min < self.h_R_nom < self.h_R_max:
+            raise ValueError(
+                f"RobotParams heights must satisfy h_R_min < h_R_nom < h_R_max, got "
+                f"{self.h_R_min}, {self.h_R_nom}, {self.h_R_max}"
+            )
+        if self.m_trunk <= 0:
+            raise ValueError(f"RobotParams.m_R = {self.m_R} is too small for its wheels and arms")
+
+    # Derived quantities (properties, so that replace() keeps them consistent).
+    @property
+    def m_arm(self) -> float:
+        """Mass of one arm, kg."""
+        return self.m_upper_arm + self.m_forearm
+
+    @property
+    def m_body(self) -> float:
+        """Everything but the wheels (the pendulum's mass M of model.md §3), kg."""
+        return self.m_R - 2 * self.m_w
+
+    @property
+    def m_torso(self) -> float:
+        """The sliding torso alone (without arms), kg."""
+        return self.m_R - 2 * self.m_w - self.m_base - 2 * self.m_arm
+
+    @property
+    def m_trunk(self) -> float:
+        """Torso and base: the body without wheels and arms, kg."""
+        return self.m_torso + self.m_base
+
+    @property
+    def I_w(self) -> float:
+        """Spin inertia of both wheels (solid discs), kg m^2."""
+        return 2 * 0.5 * self.m_w * self.r_w**2
+
+    @property
+    def wheel_force_limit(self) -> float:
+        """Largest total wheel force u = tau / r_w of both wheels, N."""
+        return 2 * self.tau_wheel / self.r_w
+
+    @property
+    def leg_force_limit(self) -> float:
+        """Largest force of the two legs along the body axis, N.
+
+        A two-link leg with knee = -2 x hip and links of ``leg_link`` has height 2 l cos(q), so the
+        hip and knee torques give F = 3 tau_leg / (2 l sin q) per leg; we take the weakest point of
+        the stroke, q = 60 deg.
+        """
+        return 2 * 3 * self.tau_leg / (2 * self.leg_link * math.sin(math.radians(60)))
+
+
+@dataclass(frozen=True)
+class ControlParams(Validated):
+    """The robot's own controllers (model.md §3): LQR, yaw, legs, arms, grip."""
+
+    lqr_Q: tuple = param(
+        (100.0, 1000.0, 10.0, 10.0),
+        "-",
+        "model.md §3: weights on x, theta, x_dot, theta_dot",
+        lo=0.0,
+    )
+    lqr_R: float = param(0.01, "1/N^2", "model.md §3: weight on the wheel force", lo=1e-9)
+    gain_grid: tuple = param(
+        (0.27, 0.30, 0.33, 0.36, 0.39, 0.42, 0.45),
+        "m",
+        "S: covers h_R_min..h_R_max with margin (Eq. 6)",
+        lo=0.05,
+    )
+    yaw_kp: float = param(1.5, "N m/rad", "model.md §3: heading PD", lo=0.0)
+    yaw_kd: float = param(0.3, "N m s/rad", "model.md §3: heading PD", lo=0.0)
+    leg_kp: float = param(3000.0, "N/m", "S: about 2.6 Hz height loop for 11 kg", lo=0.0)
+    leg_kd: float = param(250.0, "N s/m", "S: damping ratio about 0.7", lo=0.0)
+    height_rate: float = param(
+        0.12, "m/s", "S: fastest height change; lowest to highest in about 1.3 s", lo=1e-3
+    )
+    arm_kp: float = param(40.0, "N m/rad", "model.md §3: arm joint PD", lo=0.0)
+    arm_kd: float = param(2.0, "N m s/rad", "model.md §3: arm joint PD", lo=0.0)
+    roll_kp: float = param(30.0, "N m/rad", "S: shoulder roll PD", lo=0.0)
+    roll_kd: float = param(1.0, "N m s/rad", "S: shoulder roll PD", lo=0.0)
+    roll_open: float = param(
+        0.06, "rad", "S: arms apart: pads clear a 0.2 m object by about 2 cm", lo=-0.3, hi=0.3
+    )
+    roll_squeeze: float = param(
+        -0.25, "rad", "S: target far inside the object so the roll saturates", lo=-0.3, hi=0.3
+    )
+    squeeze_torque: float = param(
+        8.0, "N m", "S: about 30 N per pad, Coulomb needs 12.3 N for 2.5 kg", lo=0.0
+    )
+    compensation_ramp: float = param(
+        1.5, "s", "model.md §6: ramp theta* on over 1-3 s, never step it", lo=1e-3
+    )
+    mass_error: float = param(
+        0.0, "-", "P: the a-priori mass is known within 10 %; relative error", lo=-0.5, hi=0.5
+    )
+
+    def validate(self) -> None:
+        if len(self.gain_grid) < 5 or list(self.gain_grid) != sorted(set(self.gain_grid)):
+            raise ValueError(
+                f"ControlParams.gain_grid must be >= 5 increasing heights, got {self.gain_grid}"
+            )
+        if len(self.lqr_Q) != 4:
+            raise ValueError(f"ControlParams.lqr_Q must have 4 weights, got {self.lqr_Q}")
+
+
+@dataclass(frozen=True)
+class SceneParams(Validated):
+    """Props of the scenes: two surfaces, a box and a barbell (issue 2)."""
+
+    timestep: float = param(
+        0.001, "s", "L: 1 kHz controller, one MuJoCo step per control step", lo=1e-5, hi=0.01
+    )
+    low_surface_height: float = param(
+        0.15, "m", "S: box centre 0.25 m, reachable at the lowest robot height", lo=0.0
+    )
+    high_surface_height: float = param(
+        0.45, "m", "S: box centre 0.55 m, shoulder height at the highest", lo=0.0
+    )
+    surface_size: tuple = param((0.3, 0.5), "m", "S: depth and width of each surface top", lo=0.05)
+    surface_gap: float = param(1.5, "m", "S: distance between the two surfaces along x", lo=0.3)
+    box_mass: float = param(2.5, "kg", "P: the paper's box", lo=1e-3)
+    box_size: float = param(0.2, "m", "S: edge of the cubic box (about 0.2 m)", lo=0.05, hi=0.23)
+    box_friction: float = param(1.0, "-", "S: cardboard with a high-friction grip tape", lo=0.0)
+    barbell_mass: float = param(2.5, "kg", "P: the paper's barbell", lo=1e-3)
+    barbell_width: float = param(
+        0.2, "m", "S: outer faces of the plates, squeezed by the pads", lo=0.05, hi=0.23
+    )
+    plate_radius: float = param(0.07, "m", "S: a small plate", lo=0.01)
+    plate_thickness: float = param(0.03, "m", "S: a small plate", lo=0.005)
+    bar_radius: float = param(0.012, "m", "S: a thin bar", lo=0.002)
+    floor_friction: float = param(1.0, "-", "S: rubber wheel on a lab floor", lo=0.0)
+
+    @property
+    def plate_mass(self) -> float:
+        """Each of the two plates; the bar weighs 10 % of the barbell, kg."""
+        return 0.45 * self.barbell_mass
+
+    @property
+    def bar_mass(self) -> float:
+        return 0.1 * self.barbell_mass

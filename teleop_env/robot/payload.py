@@ -1,0 +1,86 @@
+"""Payload equilibrium pitch theta* and its rate theta*_dot (Eqs. 7-10).
+
+The paper balances the moments of the robot (a point mass at h_R) and of the object (a point mass
+at the end effector, x_ee of Eq. 8) about the wheel axle. We use the same static balance with every
+part of our body as a point mass, the arms' own links included, so that theta* puts the combined
+CoM exactly over the axle (with massless arms it is the paper's Eq. 9):
+
+    sum_i m_i g (x_i cos(theta*) + z_i sin(theta*)) = 0  =>  theta* = atan2(f_1, f_2),
+    f_1 = -sum_i m_i x_i,   f_2 = sum_i m_i z_i,
+    theta*_dot = (f_2 f_1' - f_1 f_2') / (f_1^2 + f_2^2)                 (Eq. 10)
+
+with (x_i, z_i) in the body frame and f' through the arm joint rates, the height rate and the rate
+of the compensated mass (the compensation ramps in; it never steps).
+"""
+
+from __future__ import annotations
+
+import math
+
+from teleop_env.params import RobotParams
+from teleop_env.robot.body import BodyModel
+
+
+class PayloadSetpoint:
+    """theta*(phi_1, phi_2, m_obj, h_R) for a robot holding an object with both hands."""
+
+    def __init__(self, robot: RobotParams) -> None:
+        self.p = robot
+        self.body = BodyModel(robot)
+
+    def __call__(
+        self,
+        h_R: float,
+        phi_1: float,
+        phi_2: float,
+        m_obj: float,
+        phi_1_dot: float = 0.0,
+        phi_2_dot: float = 0.0,
+        m_obj_dot: float = 0.0,
+        h_R_dot: float = 0.0,
+    ) -> tuple[float, float]:
+        """(theta*, theta*_dot) in rad and rad/s; both arms at (phi_1, phi_2), object at the hands."""
+        if not m_obj >= 0.0:  # also catches NaN
+            raise ValueError(f"m_obj must be a non-negative mass in kg, got {m_obj!r}")
+        p, body = self.p, self.body
+        q = body.q_of_h(h_R)
+        q_dot = h_R_dot / body.dh_dq
+        zs = q + body.shoulder_offset
+        s1, c1 = math.sin(phi_1), math.cos(phi_1)
+        s12, c12 = math.sin(phi_1 + phi_2), math.cos(phi_1 + phi_2)
+        w12 = phi_1_dot + phi_2_dot
+        L1, L2 = p.L_1, p.L_2
+        # (mass, x, z, x_dot, z_dot) of each point; arm terms count both arms.
+        points = (
+            (p.m_torso, 0.0, q, 0.0, q_dot),
+            (
+                2 * p.m_upper_arm,
+                L1 / 2 * s1,
+                zs + L1 / 2 * c1,
+                L1 / 2 * c1 * phi_1_dot,
+                q_dot - L1 / 2 * s1 * phi_1_dot,
+            ),
+            (
+                2 * p.m_forearm,
+                L1 * s1 + L2 / 2 * s12,
+                zs + L1 * c1 + L2 / 2 * c12,
+                L1 * c1 * phi_1_dot + L2 / 2 * c12 * w12,
+                q_dot - L1 * s1 * phi_1_dot - L2 / 2 * s12 * w12,
+            ),
+        )
+        f1 = f2 = f1d = f2d = 0.0
+        for m, x, z, xd, zd in points:
+            f1 -= m * x
+            f2 += m * z
+            f1d -= m * xd
+            f2d += m * zd
+        x_ee, z_ee = L1 * s1 + L2 * s12, zs + L1 * c1 + L2 * c12
+        xd_ee = L1 * c1 * phi_1_dot + L2 * c12 * w12
+        zd_ee = q_dot - L1 * s1 * phi_1_dot - L2 * s12 * w12
+        f1 -= m_obj * x_ee
+        f2 += m_obj * z_ee
+        f1d -= m_obj_dot * x_ee + m_obj * xd_ee
+        f2d += m_obj_dot * z_ee + m_obj * zd_ee
+        theta = math.atan2(f1, f2)
+        theta_dot = (f2 * f1d - f1 * f2d) / (f1 * f1 + f2 * f2)
+        return theta, theta_dot
