@@ -185,8 +185,8 @@ class ControlParams(Validated):
     )
     arm_kp: float = param(40.0, "N m/rad", "model.md §3: arm joint PD", lo=0.0)
     arm_kd: float = param(2.0, "N m s/rad", "model.md §3: arm joint PD", lo=0.0)
-    roll_kp: float = param(30.0, "N m/rad", "S: shoulder roll PD", lo=0.0)
-    roll_kd: float = param(1.0, "N m s/rad", "S: shoulder roll PD", lo=0.0)
+    roll_kp: float = param(60.0, "N m/rad", "S: stiff enough that a squeeze saturates at grip x squeeze_torque", lo=0.0)
+    roll_kd: float = param(1.5, "N m s/rad", "S: shoulder roll PD", lo=0.0)
     roll_open: float = param(
         0.06, "rad", "S: arms apart: pads clear a 0.2 m object by about 2 cm", lo=-0.3, hi=0.3
     )

@@ -36,7 +36,7 @@ FOREARM_RADIUS = 0.011  # the forearm stays clear of a squeezed object, outside 
 
 
 def _f(*values: float) -> str:
-    return " ".join(f"{v:.6g}" for v in values)
+    return " ".join(f"{v:.10g}" for v in values)
 
 
 def _box_inertia(m: float, sx: float, sy: float, sz: float) -> tuple[float, float, float]:

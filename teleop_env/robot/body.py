@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from teleop_env.params import RobotParams
 
 ARM_REFERENCE = (math.pi, 0.0)  # phi_1, phi_2 of the reference pose: arms hanging down
+ARM_REST = (math.pi, -0.7)  # the default pose: upper arms down, forearms forward, hands clear of the floor
 
 
 @dataclass(frozen=True)

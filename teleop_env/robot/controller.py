@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import mujoco
 
 from teleop_env.params import ControlParams, G, RobotParams
-from teleop_env.robot.body import BodyModel
+from teleop_env.robot.body import ARM_REST, BodyModel
 from teleop_env.robot.gains import GainSchedule
 from teleop_env.robot.payload import PayloadSetpoint
 
@@ -48,8 +48,8 @@ class RobotCommand:
     track_position: bool = True  # False releases the wheel position and velocity gains (DCM)
     h_des: float = 0.40  # m, CoM height reference (Eq. 4)
     yaw_des: float = 0.0  # rad, heading reference
-    phi_1: float = 2.6  # rad, shoulder pitch of both arms
-    phi_2: float = -1.0  # rad, elbow of both arms
+    phi_1: float = ARM_REST[0]  # rad, shoulder pitch of both arms
+    phi_2: float = ARM_REST[1]  # rad, elbow of both arms
     grip: float = 0.0  # 0 open .. 1 full squeeze
     payload_mass: float = 0.0  # kg, the object's mass as known before the grasp
     compensate: bool = False  # payload compensation (left trigger); ramps in and out

@@ -9,7 +9,7 @@ import numpy as np
 
 from teleop_env.assets.mjcf import PAD_CLEARANCE, scene_xml
 from teleop_env.params import ControlParams, RobotParams, SceneParams
-from teleop_env.robot.body import BodyModel
+from teleop_env.robot.body import ARM_REST, BodyModel
 from teleop_env.robot.controller import JOINTS, RobotCommand, WholeBodyController
 
 
@@ -51,8 +51,8 @@ class RobotSim:
     def reset(
         self,
         h_R: float | None = None,
-        phi_1: float = 2.6,
-        phi_2: float = -1.0,
+        phi_1: float = ARM_REST[0],
+        phi_2: float = ARM_REST[1],
         x: float = 0.0,
         theta: float | None = None,
         hold_box: bool = False,

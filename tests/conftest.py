@@ -1,0 +1,34 @@
+"""Shared fixtures: one simulated robot per test module (building the model takes ~50 ms)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from teleop_env.robot.sim import RobotSim
+
+
+@pytest.fixture(scope="module")
+def sim() -> RobotSim:
+    return RobotSim()
+
+
+def box_to_hands(sim: RobotSim) -> float:
+    """Distance from the box's centre to the point between the two hands, m."""
+    d = sim.data
+    hands = 0.5 * (d.site("hand_left").xpos + d.site("hand_right").xpos)
+    return float(np.linalg.norm(d.xpos[sim.box_id] - hands))
+
+
+def run(sim: RobotSim, seconds: float) -> dict[str, float]:
+    """Step the closed loop for some seconds; the largest |pitch| and |x| excursion it saw."""
+    n = round(seconds / sim.model.opt.timestep)
+    x0 = sim.axle_position()[0]
+    peak_pitch = peak_dx = 0.0
+    for _ in range(n):
+        sim.step()
+        peak_pitch = max(peak_pitch, abs(sim.true_pitch()))
+        peak_dx = max(peak_dx, abs(sim.axle_position()[0] - x0))
+    return {"peak_pitch_deg": math.degrees(peak_pitch), "peak_dx": peak_dx}
