@@ -62,8 +62,7 @@ class Validated:
     def describe(cls) -> list[tuple[str, Any, str, str]]:
         """(name, default, unit, source) for every field, for documentation."""
         return [
-            (f.name, f.default, f.metadata["unit"], f.metadata["source"])
-            for f in dataclasses.fields(cls)
+            (f.name, f.default, f.metadata["unit"], f.metadata["source"]) for f in dataclasses.fields(cls)
         ]
 
 
@@ -87,18 +86,12 @@ class RobotParams(Validated):
     h_R_min: float = param(0.28, "m", "S: lowest CoM height (legs folded)", lo=0.05)
     h_R_max: float = param(0.43, "m", "S: highest CoM height (legs stretched)", lo=0.05)
     torso_size: tuple = param((0.16, 0.22, 0.30), "m", "S: torso box depth, width, height", lo=1e-3)
-    I_b: float = param(
-        0.25, "kg m^2", "L: body pitch inertia about its CoM at nominal height", lo=1e-4
-    )
+    I_b: float = param(0.25, "kg m^2", "L: body pitch inertia about its CoM at nominal height", lo=1e-4)
     tau_wheel: float = param(7.0, "N m", "L: wheel torque limit", lo=1e-3)
     tau_leg: float = param(17.0, "N m", "L: hip/knee torque limit", lo=1e-3)
     leg_link: float = param(0.15, "m", "L: thigh and shin length", lo=1e-3)
-    tau_shoulder: float = param(
-        12.0, "N m", "S: holds 1.25 kg per hand at full reach, twice over", lo=1e-3
-    )
-    tau_elbow: float = param(
-        8.0, "N m", "S: holds 1.25 kg per hand on the forearm, twice over", lo=1e-3
-    )
+    tau_shoulder: float = param(12.0, "N m", "S: holds 1.25 kg per hand at full reach, twice over", lo=1e-3)
+    tau_elbow: float = param(8.0, "N m", "S: holds 1.25 kg per hand on the forearm, twice over", lo=1e-3)
     tau_roll: float = param(10.0, "N m", "S: shoulder roll, squeezes the object", lo=1e-3)
     phi_1_range: tuple = param((-0.5, 3.3), "rad", "S: shoulder pitch, from overhead to behind")
     phi_2_range: tuple = param((-2.6, 0.3), "rad", "S: elbow, negative flexes the forearm forward")
@@ -185,7 +178,9 @@ class ControlParams(Validated):
     )
     arm_kp: float = param(40.0, "N m/rad", "model.md §3: arm joint PD", lo=0.0)
     arm_kd: float = param(2.0, "N m s/rad", "model.md §3: arm joint PD", lo=0.0)
-    roll_kp: float = param(60.0, "N m/rad", "S: stiff enough that a squeeze saturates at grip x squeeze_torque", lo=0.0)
+    roll_kp: float = param(
+        60.0, "N m/rad", "S: stiff enough that a squeeze saturates at grip x squeeze_torque", lo=0.0
+    )
     roll_kd: float = param(1.5, "N m s/rad", "S: shoulder roll PD", lo=0.0)
     roll_open: float = param(
         0.06, "rad", "S: arms apart: pads clear a 0.2 m object by about 2 cm", lo=-0.3, hi=0.3
@@ -205,9 +200,7 @@ class ControlParams(Validated):
 
     def validate(self) -> None:
         if len(self.gain_grid) < 5 or list(self.gain_grid) != sorted(set(self.gain_grid)):
-            raise ValueError(
-                f"ControlParams.gain_grid must be >= 5 increasing heights, got {self.gain_grid}"
-            )
+            raise ValueError(f"ControlParams.gain_grid must be >= 5 increasing heights, got {self.gain_grid}")
         if len(self.lqr_Q) != 4:
             raise ValueError(f"ControlParams.lqr_Q must have 4 weights, got {self.lqr_Q}")
 
@@ -218,6 +211,9 @@ class SceneParams(Validated):
 
     timestep: float = param(
         0.001, "s", "L: 1 kHz controller, one MuJoCo step per control step", lo=1e-5, hi=0.01
+    )
+    impratio: float = param(
+        100.0, "-", "S: near-hard friction cones: a squeezed 2.5 kg box creeps < 0.2 mm/s", lo=1.0
     )
     low_surface_height: float = param(
         0.15, "m", "S: box centre 0.25 m, reachable at the lowest robot height", lo=0.0

@@ -46,9 +46,7 @@ class BodyModel:
         """CoM height h_R (m) for the leg joint value q_leg (torso CoM above the axle, m)."""
         p = self.p
         upper = p.m_torso + 2 * p.m_arm
-        return (
-            upper * q_leg + 2 * p.m_arm * self.shoulder_offset + self._arm_ref_moment
-        ) / p.m_body
+        return (upper * q_leg + 2 * p.m_arm * self.shoulder_offset + self._arm_ref_moment) / p.m_body
 
     def q_of_h(self, h_R: float) -> float:
         """Inverse of :meth:`h_of_q`."""

@@ -171,13 +171,15 @@ class WholeBodyController:
         # Legs: rate-limited height reference, PD with gravity feed-forward of what rides on them.
         h_des = min(max(cmd.h_des, p.h_R_min), p.h_R_max)
         dh = c.height_rate * dt
-        self.h_ref += min(max(h_des - self.h_ref, -dh), dh)
+        h_step = min(max(h_des - self.h_ref, -dh), dh)
+        self.h_ref += h_step
         body = self.body
         q_leg = body.q_of_h(s.h_R)
         q_dot = s.h_R_dot / body.dh_dq
         held = m_est if cmd.grip > 0.5 else 0.0
         m_up = p.m_torso + 2 * p.m_arm + held
-        F_dyn = c.leg_kp * (body.q_of_h(self.h_ref) - q_leg) - c.leg_kd * q_dot
+        q_ref_dot = h_step / dt / body.dh_dq
+        F_dyn = c.leg_kp * (body.q_of_h(self.h_ref) - q_leg) + c.leg_kd * (q_ref_dot - q_dot)
         F_leg = m_up * G * math.cos(s.theta_R) + F_dyn
 
         # Balance (Eq. 6) with leg-force cancellation (Eq. 5).

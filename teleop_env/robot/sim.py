@@ -85,18 +85,32 @@ class RobotSim:
             qpos[self._qadr[f"shoulder_roll_{side}"]] = roll
             qpos[self._qadr[f"elbow_{side}"]] = phi_2
         cmd = RobotCommand(h_des=h_R, phi_1=phi_1, phi_2=phi_2, x_des=x)
-        if hold_box:
-            cmd.grip, cmd.payload_mass, cmd.compensate = 1.0, mass, True
-            mujoco.mj_kinematics(self.model, self.data)
-            hands = 0.5 * (self.data.site("hand_left").xpos + self.data.site("hand_right").xpos)
-            b = self.box_qadr
-            qpos[b : b + 3] = hands
-            qpos[b + 3 : b + 7] = (math.cos(theta / 2), 0.0, math.sin(theta / 2), 0.0)
         self.command = cmd
         mujoco.mj_forward(self.model, self.data)
+        if hold_box:
+            cmd.grip, cmd.payload_mass, cmd.compensate = 1.0, mass, True
+            self.place_box_in_hands()
         self.controller.reset(h_R)
         if hold_box:
             self.controller.alpha = 1.0  # already holding: the setpoint is fully on
+
+    def hands_centre(self) -> np.ndarray:
+        """The point midway between the two hands (the end effector of Eq. 8), world frame, m."""
+        d = self.data
+        return 0.5 * (d.site("hand_left").xpos + d.site("hand_right").xpos)
+
+    def place_box_in_hands(self) -> None:
+        """Put the box at rest between the pads, aligned with the torso."""
+        d, b = self.data, self.box_qadr
+        d.qpos[b : b + 3] = self.hands_centre()
+        d.qpos[b + 3 : b + 7] = d.xquat[self.torso_id]
+        dof = int(self.model.jnt_dofadr[self.model.joint("box").id])
+        d.qvel[dof : dof + 6] = 0.0
+        mujoco.mj_forward(self.model, d)
+
+    def box_held(self, tolerance: float = 0.03) -> bool:
+        """Whether the box's centre is within ``tolerance`` (m) of the hands' centre."""
+        return bool(np.linalg.norm(self.data.xpos[self.box_id] - self.hands_centre()) < tolerance)
 
     def step(self, n: int = 1) -> None:
         """Advance n physics steps, running the controller before each."""

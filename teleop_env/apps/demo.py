@@ -1,0 +1,123 @@
+"""``teleop-demo``: the robot balances, squats to its lowest height and back, then takes a 2.5 kg box
+and holds it with the payload compensation on. Prints a one-screen summary per phase."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+from tqdm import tqdm
+
+from teleop_env.robot.sim import RobotSim
+
+HOLD_POSE = (2.0, -0.8)  # rad: arms reaching forward and down, box about 0.3 m in front
+
+
+@dataclass
+class PhaseLog:
+    """Per-step signals of one phase of the demo: pitch error theta_R - theta_des, height error
+    h_R - h_ref (the rate-limited reference), wheel saturation and the odometry x_R."""
+
+    name: str
+    pitch_err: list[float] = field(default_factory=list)
+    height_err: list[float] = field(default_factory=list)
+    saturated: list[bool] = field(default_factory=list)
+    x: list[float] = field(default_factory=list)
+
+    def row(self) -> str:
+        pe = np.degrees(np.abs(self.pitch_err))
+        he = np.abs(self.height_err) * 1000
+        return (
+            f"{self.name:<22} {np.sqrt(np.mean(pe**2)):7.3f} {pe.max():7.3f} {np.sqrt(np.mean(he**2)):7.2f}"
+            f" {he.max():7.2f} {100 * np.mean(self.saturated):6.2f} {1000 * np.ptp(self.x):7.1f}"
+        )
+
+
+def run_demo(video: str | None = None, progress: bool = True) -> list[PhaseLog]:
+    """Run the three phases; returns their logs. ``video`` is an .mp4 path for the tracking camera."""
+    sim = RobotSim()
+    p = sim.robot
+    sim.reset(h_R=p.h_R_nom)
+    cmd, ctl = sim.command, sim.controller
+    dt = sim.model.opt.timestep
+    writer = None
+    if video:
+        from teleop_env.video import VideoWriter
+
+        writer = VideoWriter(video, sim.model)
+    frame_every = round(1 / (30 * dt))
+
+    def h_target(t: float) -> float:  # squat: nominal -> lowest -> nominal
+        if t < 1.0:
+            return p.h_R_nom
+        return p.h_R_min if t < 4.0 else p.h_R_nom
+
+    phases = [
+        ("balance at nominal", 3.0, lambda t: None),
+        ("squat to lowest, back", 7.0, lambda t: setattr(cmd, "h_des", h_target(t))),
+        ("take 2.5 kg box", 2.0, None),
+        ("hold 2.5 kg box", 8.0, lambda t: None),
+    ]
+    logs = []
+    total = sum(d for _, d, _ in phases)
+    bar = tqdm(
+        total=round(total / dt), desc="teleop-demo", unit="step", disable=not progress, unit_scale=True
+    )
+    for name, duration, drive in phases:
+        log = PhaseLog(name)
+        if drive is None:
+            # Take the box: arms forward, box between the pads, squeeze, and pull the compensation
+            # trigger. The whole weight arrives at once while theta* ramps in (compensation_ramp),
+            # so the robot rolls forward before it settles back: the transient a lift avoids.
+            cmd.phi_1, cmd.phi_2 = HOLD_POSE
+            sim.step(1000)
+            sim.place_box_in_hands()
+            cmd.grip, cmd.payload_mass, cmd.compensate = 1.0, sim.scene.box_mass, True
+        for i in range(round(duration / dt)):
+            if drive is not None:
+                drive(i * dt)
+            sim.step()
+            s = ctl.state
+            log.pitch_err.append(s.theta_R - ctl.theta_star - cmd.theta_ref)
+            log.height_err.append(s.h_R - ctl.h_ref)
+            log.saturated.append(ctl.wheel_saturated)
+            log.x.append(s.x_R)
+            if writer is not None and i % frame_every == 0:
+                writer.frame(sim.data)
+            if i % 100 == 99:
+                bar.update(100)
+        logs.append(log)
+    bar.close()
+    if writer is not None:
+        writer.close()
+    held = sim.box_held()
+    print(
+        f"{'phase':<22} {'pitch err rms/max deg':>15} {'height err rms/max mm':>15} {'sat %':>6} {'x range mm':>7}"
+    )
+    for log in logs:
+        print(log.row())
+    print(
+        f"final: theta_R = {math.degrees(ctl.state.theta_R):.2f} deg, theta* = "
+        f"{math.degrees(ctl.theta_star):.2f} deg, box held: {held}"
+    )
+    return logs
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="teleop-demo", description=__doc__)
+    parser.add_argument("--video", metavar="FILE.mp4", help="write a video from the tracking camera")
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    args = parser.parse_args(argv)
+    try:
+        run_demo(args.video, progress=not args.no_progress)
+    except ValueError as err:
+        print(f"teleop-demo: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
