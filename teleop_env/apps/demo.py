@@ -95,7 +95,8 @@ def run_demo(video: str | None = None, progress: bool = True) -> list[PhaseLog]:
         writer.close()
     held = sim.box_held()
     print(
-        f"{'phase':<22} {'pitch err rms/max deg':>15} {'height err rms/max mm':>15} {'sat %':>6} {'x range mm':>7}"
+        f"{'phase':<22} {'pitch err rms/max deg':>15} {'height err rms/max mm':>15}"
+        f" {'sat %':>6} {'x range mm':>7}"
     )
     for log in logs:
         print(log.row())
