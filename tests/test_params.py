@@ -83,3 +83,23 @@ def test_surfaces_are_where_documented():
         g = m.geom(f"{name}_surface")
         assert g.pos[2] + g.size[2] == pytest.approx(h)
     assert math.isclose(m.geom("box").size[0] * 2, s.box_size)
+
+
+def test_hands_reach_both_surfaces():
+    """At its lowest height the robot's hands reach the centre of a box on the low surface, and at
+    its highest a box on the high surface, about 0.3 m in front of the axle, within the arm ranges."""
+    import numpy as np
+
+    from teleop_env.robot.body import BodyModel
+
+    p, s = RobotParams(), SceneParams()
+    body = BodyModel(p)
+    phi_1 = np.linspace(*p.phi_1_range, 200)
+    phi_2 = np.linspace(*p.phi_2_range, 200)
+    P1, P2 = np.meshgrid(phi_1, phi_2)
+    for h_R, surface in ((p.h_R_min, s.low_surface_height), (p.h_R_max, s.high_surface_height)):
+        zs = p.r_w + body.L_b(h_R)
+        x = p.L_1 * np.sin(P1) + p.L_2 * np.sin(P1 + P2)
+        z = zs + p.L_1 * np.cos(P1) + p.L_2 * np.cos(P1 + P2)
+        reach = np.hypot(x - 0.3, z - (surface + s.box_size / 2))
+        assert reach.min() < 0.01, f"cannot reach the surface at {surface} m from h_R = {h_R} m"
