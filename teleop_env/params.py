@@ -243,3 +243,62 @@ class SceneParams(Validated):
     @property
     def bar_mass(self) -> float:
         return 0.1 * self.barbell_mass
+
+
+@dataclass(frozen=True)
+class PilotParams(Validated):
+    """The pilot's body in the HMI (model.md §2-3): a fixed-base inverted pendulum that squats."""
+
+    m_H: float = param(85.0, "kg", "L: pilot mass", lo=1.0)
+    h_H_nom: float = param(1.0, "m", "S: ankle to CoM standing, an 1.8 m adult (lab code used 1.2)", lo=0.3)
+    h_H_min: float = param(
+        0.40, "m", "S: deep squat; Eq. 4 with beta_z = 0.5 maps it to the robot's lowest", lo=0.2
+    )
+    h_H_max: float = param(1.08, "m", "S: on tiptoe", lo=0.3)
+    squat_rate: float = param(0.5, "m/s", "S: a brisk human squat", lo=1e-3)
+    p_H_min: float = param(-0.05, "m", "S: centre of pressure at the heels", hi=0.0)
+    p_H_max: float = param(0.15, "m", "S: centre of pressure at the toes", lo=0.0)
+    lean_limit: float = param(
+        math.radians(20.0), "rad", "L: HMI lean workspace (lab code scales speed to 20 deg)", lo=0.01, hi=1.5
+    )
+    arm_lag: float = param(0.1, "s", "S: first-order lag of the measured arm angles", lo=1e-3)
+    grip_lag: float = param(0.05, "s", "S: first-order lag of the grip command", lo=1e-3)
+    phi_1_H_range: tuple = param(
+        (0.0, math.pi), "rad", "S: human shoulder pitch, arm up to arm down (Eq. 8 convention)"
+    )
+    phi_2_H_range: tuple = param((-2.6, 0.0), "rad", "S: human elbow, straight to flexed")
+
+    def validate(self) -> None:
+        if not self.h_H_min < self.h_H_nom < self.h_H_max:
+            raise ValueError(
+                f"PilotParams heights must satisfy h_H_min < h_H_nom < h_H_max, got "
+                f"{self.h_H_min}, {self.h_H_nom}, {self.h_H_max}"
+            )
+
+    @property
+    def gamma_H(self) -> float:
+        """Scaling gain of dynamic similarity, m_H g (Eq. 12), N."""
+        return self.m_H * G
+
+
+@dataclass(frozen=True)
+class HMIParams(Validated):
+    """The haptic channel and the pilot's sampling rate (model.md §2)."""
+
+    K_fb: float = param(
+        1.0, "-", "P/S: haptic gain F_fb <- K_fb F_fb; 1 is the full moment (~200 N)", lo=0.0, hi=2.0
+    )
+    F_max: float = param(250.0, "N", "S: largest HMI force (the paper's pilots resisted ~200 N)", lo=0.0)
+    latency: float = param(0.02, "s", "S: one-way latency of the haptic force, 10-30 ms", lo=0.0, hi=0.5)
+    pilot_rate: float = param(50.0, "Hz", "S: rate at which the pilot (the policy) acts", lo=1.0, hi=1000.0)
+
+
+@dataclass(frozen=True)
+class MappingParams(Validated):
+    """Human-to-robot retargeting (Eqs. 4, 11-13, model.md §4)."""
+
+    beta_z: float = param(0.5, "-", "P: height retargeting gain of Eq. 4", lo=0.0, hi=1.0)
+    k_v: float = param(4.3, "(m/s)/rad", "L: velocity mapping, 1.5 m/s at 20 deg", lo=0.0)
+    v_max: float = param(1.5, "m/s", "L: saturation of the velocity mapping", lo=0.0)
+    v_tau: float = param(0.25, "s", "S: low-pass of the velocity mapping", lo=1e-3)
+    F_ff_star: float = param(0.0, "-", "P: passive reference model, F_ff* = 0 (pilots preferred it)")

@@ -112,8 +112,10 @@ class SensorReader:
 class WholeBodyController:
     """Computes the nine actuator commands from the sensors and a :class:`RobotCommand`.
 
-    After each call, ``theta_star``, ``theta_star_dot``, ``u`` (total wheel force, N),
-    ``wheel_saturated`` and the state estimate ``state`` describe what it did.
+    After each call, ``theta_star``/``theta_star_dot`` (the setpoint tracked), ``theta_eq``/
+    ``theta_eq_dot`` (the payload equilibrium of Eqs. 7-10, whether tracked or not), ``alpha`` (the
+    compensation ramp, 0..1), ``u`` (total wheel force, N), ``wheel_saturated`` and the state
+    estimate ``state`` describe what it did.
     """
 
     def __init__(self, model: mujoco.MjModel, robot: RobotParams, control: ControlParams) -> None:
@@ -130,8 +132,9 @@ class WholeBodyController:
     def reset(self, h_R: float | None = None) -> None:
         self.h_ref = self.p.h_R_nom if h_R is None else h_R
         self.alpha = 0.0  # compensation ramp, 0..1
-        self.theta_star = 0.0
-        self.theta_star_dot = 0.0
+        self.theta_star = self.theta_star_dot = 0.0  # the setpoint tracked
+        self.theta_eq = self.theta_eq_dot = 0.0  # the equilibrium of Eqs. 7-10, tracked or not
+        self.payload_estimate = 0.0  # kg, the a-priori mass with its error
         self.u = 0.0
         self.wheel_saturated = False
 
@@ -154,17 +157,19 @@ class WholeBodyController:
         ap, av = s.arm_pos, s.arm_vel
         phi_1 = 0.5 * (ap[0] + ap[3])
         phi_2 = 0.5 * (ap[2] + ap[5])
+        self.payload_estimate = m_est
+        self.theta_eq, self.theta_eq_dot = self.setpoint(
+            s.h_R,
+            phi_1,
+            phi_2,
+            self.alpha * m_est,
+            0.5 * (av[0] + av[3]),
+            0.5 * (av[2] + av[5]),
+            alpha_dot * m_est,
+            s.h_R_dot,
+        )
         if cmd.use_setpoint:
-            self.theta_star, self.theta_star_dot = self.setpoint(
-                s.h_R,
-                phi_1,
-                phi_2,
-                self.alpha * m_est,
-                0.5 * (av[0] + av[3]),
-                0.5 * (av[2] + av[5]),
-                alpha_dot * m_est,
-                s.h_R_dot,
-            )
+            self.theta_star, self.theta_star_dot = self.theta_eq, self.theta_eq_dot
         else:
             self.theta_star = self.theta_star_dot = 0.0
 

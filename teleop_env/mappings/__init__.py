@@ -1,0 +1,10 @@
+"""Telelocomotion mappings, one per environment ID."""
+
+from teleop_env.mappings.base import Mapping
+from teleop_env.mappings.dcm import DCMMapping
+from teleop_env.mappings.manual import ManualMapping
+from teleop_env.mappings.velocity import VelocityMapping
+
+MAPPINGS: dict[str, type[Mapping]] = {m.name: m for m in (VelocityMapping, DCMMapping, ManualMapping)}
+
+__all__ = ["MAPPINGS", "DCMMapping", "ManualMapping", "Mapping", "VelocityMapping"]

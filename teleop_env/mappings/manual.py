@@ -1,0 +1,35 @@
+"""Manual mapping (model.md §4.3): the DCM mapping with theta* = 0. The robot does not lean for the
+payload; the pilot feels its moment as an equivalent force and must lean back themselves:
+
+    F_fb = F_fb^DCM(theta* = 0) + (gamma_H / gamma_R) M_ext^y / h_R,   M_ext^y = m_obj g x_ee
+
+with x_ee of Eq. 8 at the upright linearisation point (theta = 0) and m_obj the known mass, ramped
+in with the compensation switch like theta* is in the DCM mapping. 2.5 kg held 0.45 m out gives
+about 200 N, the force the paper's pilots resisted.
+"""
+
+from __future__ import annotations
+
+import math
+
+from teleop_env.hmi.body import PilotBody
+from teleop_env.mappings.dcm import DCMMapping
+from teleop_env.params import G
+from teleop_env.robot.controller import RobotState, WholeBodyController
+
+
+class ManualMapping(DCMMapping):
+    name = "Manual"
+    use_setpoint = False
+
+    def payload_force(self, state: RobotState, ctl: WholeBodyController) -> float:
+        """(gamma_H / gamma_R) M_ext^y / h_R, N."""
+        r = self.robot
+        ap = state.arm_pos
+        phi_1, phi_2 = 0.5 * (ap[0] + ap[3]), 0.5 * (ap[2] + ap[5])
+        x_ee = r.L_1 * math.sin(phi_1) + r.L_2 * math.sin(phi_1 + phi_2)
+        M_ext = ctl.alpha * ctl.payload_estimate * G * x_ee
+        return self.gamma_H / self.gamma_R * M_ext / state.h_R
+
+    def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:
+        return super().feedback(body, state, ctl) + self.payload_force(state, ctl)

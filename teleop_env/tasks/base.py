@@ -1,0 +1,70 @@
+"""A task owns its scene layout, its reset, its target, its success test and its progress reward.
+The environment adds the terms every task shares (fall, drop, pilot effort)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from teleop_env.robot.sim import RobotSim
+
+
+@dataclass
+class Start:
+    """How an episode starts: the robot's pose and what the pilot holds."""
+
+    x: float
+    h_R: float
+    phi_1: float
+    phi_2: float
+    hold: bool  # the object starts squeezed in the hands
+
+
+class Task:
+    name = "base"
+    object_name = "box"
+    duration = 30.0  # s, episode length at registration
+    layout: dict[str, float] = {}  # keyword arguments of scene_xml
+    success_hold = 1.0  # s the success condition must hold
+
+    def __init__(self) -> None:
+        self.sim: RobotSim | None = None
+
+    def bind(self, sim: RobotSim) -> None:
+        self.sim = sim
+        m = sim.model
+        self.obj_id = m.body(self.object_name).id
+        self.obj_qadr = int(m.jnt_qposadr[m.joint(self.object_name).id])
+
+    # --- episode ---------------------------------------------------------------------------
+    def reset(self, rng: np.random.Generator) -> Start:
+        """Draw the episode and pose the scene's props; returns how the robot starts."""
+        raise NotImplementedError
+
+    def target_vector(self) -> tuple[float, float]:
+        """Target minus object, (forward, up) in m."""
+        raise NotImplementedError
+
+    def distance(self) -> float:
+        """A scalar distance to the goal for the progress reward, m."""
+        dx, dz = self.target_vector()
+        return math.hypot(dx, dz)
+
+    def satisfied(self, grasped: bool) -> bool:
+        """Whether the success condition holds now (it must hold for ``success_hold`` s)."""
+        raise NotImplementedError
+
+    def placement_error(self) -> float:
+        """Distance of the object (or robot) from its target at the end, m."""
+        return self.distance()
+
+    # --- helpers ---------------------------------------------------------------------------
+    def object_position(self) -> np.ndarray:
+        return self.sim.data.xpos[self.obj_id]
+
+    def place_object(self, pos: tuple[float, float, float]) -> None:
+        d, a = self.sim.data, self.obj_qadr
+        d.qpos[a : a + 3] = pos
+        d.qpos[a + 3 : a + 7] = (1.0, 0.0, 0.0, 0.0)

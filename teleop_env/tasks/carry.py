@@ -1,0 +1,47 @@
+"""Carry: the robot starts at a low height holding the 2.5 kg box; bring it to a target height and
+to a target position 1-2 m ahead, and hold it still there for 1 s (the paper's heavy-lifting balance
+problem without the grasp)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teleop_env.tasks.base import Start, Task
+
+HOLD_POSE = (2.0, -0.8)  # rad, box about 0.3 m in front of the body
+
+
+class Carry(Task):
+    name = "Carry"
+    object_name = "box"
+    duration = 30.0
+    layout = {"shelf_x": -12.0, "barbell_x": -14.0}  # props out of the way, behind the robot
+    success_hold = 1.0
+    start_height = 0.30  # m, "its low height"
+    target_height = (0.36, 0.42)  # m, drawn
+    target_distance = (1.0, 2.0)  # m ahead, drawn
+    tolerance = (0.10, 0.02, 0.10)  # m, m, m/s: position, height, speed at the goal
+
+    def reset(self, rng: np.random.Generator) -> Start:
+        x0 = float(rng.uniform(-0.1, 0.1))
+        self.x_target = x0 + float(rng.uniform(*self.target_distance))
+        self.h_target = float(rng.uniform(*self.target_height))
+        phi_1 = HOLD_POSE[0] + float(rng.uniform(-0.05, 0.05))
+        phi_2 = HOLD_POSE[1] + float(rng.uniform(-0.05, 0.05))
+        return Start(x=x0, h_R=self.start_height, phi_1=phi_1, phi_2=phi_2, hold=True)
+
+    def target_vector(self) -> tuple[float, float]:
+        s = self.sim.controller.state
+        return self.x_target - s.x_R, self.h_target - s.h_R
+
+    def distance(self) -> float:
+        dx, dh = self.target_vector()
+        return abs(dx) + 5.0 * abs(dh)  # a centimetre of height weighs like 5 of travel
+
+    def satisfied(self, grasped: bool) -> bool:
+        dx, dh = self.target_vector()
+        tx, th, tv = self.tolerance
+        return grasped and abs(dx) < tx and abs(dh) < th and abs(self.sim.controller.state.x_R_dot) < tv
+
+    def placement_error(self) -> float:
+        return abs(self.target_vector()[0])
