@@ -5,7 +5,7 @@ controller -> MuJoCo -> the haptic channel (shared/design/architecture.md)."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
@@ -39,7 +39,7 @@ REWARD_WEIGHTS = {
 class TeleopEnv(gym.Env):
     """Placeholder; the full docstring is generated below from the field declarations."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
 
     def __init__(
         self,
@@ -272,9 +272,9 @@ class TeleopEnv(gym.Env):
             return self._renderer.render()
         if self.render_mode == "human":
             if self._viewer is None:
-                import mujoco.viewer
+                from mujoco import viewer
 
-                self._viewer = mujoco.viewer.launch_passive(self.sim.model, self.sim.data)
+                self._viewer = viewer.launch_passive(self.sim.model, self.sim.data)
             self._viewer.sync()
         return None
 

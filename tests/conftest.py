@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import math
+import os
+
+# Offscreen rendering without a GPU, and no Hub: set before mujoco or lerobot are imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 import numpy as np
 import pytest

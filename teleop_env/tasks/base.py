@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -26,7 +27,7 @@ class Task:
     name = "base"
     object_name = "box"
     duration = 30.0  # s, episode length at registration
-    layout: dict[str, float] = {}  # keyword arguments of scene_xml
+    layout: ClassVar[dict[str, float]] = {}  # keyword arguments of scene_xml
     success_hold = 1.0  # s the success condition must hold
 
     def __init__(self) -> None:

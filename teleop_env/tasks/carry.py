@@ -4,6 +4,8 @@ problem without the grasp)."""
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from teleop_env.tasks.base import Start, Task
@@ -15,7 +17,10 @@ class Carry(Task):
     name = "Carry"
     object_name = "box"
     duration = 30.0
-    layout = {"shelf_x": -12.0, "barbell_x": -14.0}  # props out of the way, behind the robot
+    layout: ClassVar[dict[str, float]] = {
+        "shelf_x": -12.0,
+        "barbell_x": -14.0,
+    }  # props out of the way, behind the robot
     success_hold = 1.0
     start_height = 0.30  # m, "its low height"
     target_height = (0.36, 0.42)  # m, drawn
