@@ -43,6 +43,13 @@ class PilotProfile:
 BODY_FIELDS = ("theta_H", "theta_H_dot", "h_H", "p_H", "lean_at_limit")
 """What the pilot senses of their own body, through the postural channel."""
 
+RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
+ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
+ARM_LEVER = 0.3  # m
+ARM_GAIN = 2.0  # 1/s, the pilot's hand-height loop: below 1 / (2 x its ~0.25 s of delay and lag)
+POSES = {"low": (2.4, 1.85), "high": (1.9, 1.45), "bar": (2.5, 1.9)}
+"""Angles to the body (upper arm a1, forearm a2) the pilot starts from to reach an object on the low
+surface, on the high surface, and the barbell on its stand."""
 CLOSE_POSE = (2.6, -1.7)  # rad: a held object drawn in, about 0.29 m in front of the body
 
 PROFILES = {
@@ -65,6 +72,9 @@ class ScriptedPilot:
         self.dt = u.dt
         self.m_H = u.pilot_params.m_H
         self.p_H_min = u.pilot_params.p_H_min
+        self.L_1 = u.robot_params.L_1
+        self.grip_above = u.robot_params.grip_above
+        self.h_R_range = (u.robot_params.h_R_min, u.robot_params.h_R_max)
         self.k_v = u.mapping_params.k_v
         self.obs_index = {n: i for i, n in enumerate(u.observation_names)}
         fields = u._action_fields
@@ -79,6 +89,7 @@ class ScriptedPilot:
         self.n_body = min(n, max(0, round(self.profile.postural_delay / self.dt)))
         self.seen: deque[np.ndarray] = deque(maxlen=n + 1)
         self.F_slow = None
+        self.dz_seen: deque[float] = deque(maxlen=max(2, round(0.3 / self.dt)))
         self.phase = "start"
         self.t = 0.0
 
@@ -187,3 +198,111 @@ class ScriptedPilot:
             "phi_2": phi_2,
             "grip": 1.0,
         }
+
+    # --- manipulation (BoxLift, BarbellLift) ---------------------------------------------------
+    def hands_to(self, o: dict[str, float], dz: float, a2: float, rate: float = 0.6) -> tuple[float, float]:
+        """Arm angles that move the hands up by dz (m): the pilot keeps the forearm at the angle a2
+        to the body and raises or lowers the upper arm (angle a1 to the body) by feedback on what
+        they see. (Angles to the body, not to the world: correcting for the robot's pitch through a
+        delayed view of it closes a slow oscillating loop through theta*.)
+
+        The correction is ARM_GAIN dz / ARM_LEVER per second, at most ``rate`` rad/s; angles are
+        the paper's (0 up, pi/2 forward)."""
+        if abs(dz) < ARM_DEADBAND:
+            dz = 0.0
+        # The pilot's sense of the arm's leverage: the whole arm, not the upper arm alone, since the
+        # robot's lean (theta*) follows the arm and moves the hands the same way.
+        step = float(np.clip(-dz / ARM_LEVER * ARM_GAIN * self.dt, -rate * self.dt, rate * self.dt))
+        self.a1 = float(np.clip(self.a1 + step, 1.2, 3.0))
+        self.a2 += float(np.clip(a2 - self.a2, -rate * self.dt, rate * self.dt))
+        return self.a1, self.a2 - self.a1
+
+    def phase_after(self, name: str, condition: bool, hold: float = 0.0) -> None:
+        """Go to phase ``name`` once ``condition`` has held for ``hold`` seconds."""
+        if not condition:
+            self.since = None
+            return
+        if self.since is None:
+            self.since = self.t
+        if self.t - self.since >= hold:
+            self.phase, self.since, self.t_phase = name, None, self.t
+
+    def height_goal(self, o: dict[str, float], level: str) -> float:
+        """Squat so the robot goes to its lowest ("low") or highest ("high") height."""
+        goal = self.h_R_range[0] + 0.005 if level == "low" else self.h_R_range[1] - 0.005
+        return self.squat_to(o, goal - o["h_R"])
+
+    def manipulate(self, o: dict[str, float], source: str, dest: str, clearance: float, place: bool):
+        """Reach the object on a surface at ``source`` height, grasp, lift, pull back, carry it to
+        the ``dest`` height, then (``place``) put it down, release and back away."""
+        if self.phase == "start":
+            self.a1, self.a2 = POSES[source]
+            self.since, self.t_phase = None, self.t
+            self.phase = "reach"
+        ph = self.phase
+        grip = 0.0 if ph in ("reach", "release", "back", "done") else 1.0
+        level = source if ph in ("reach", "grasp", "lift", "retreat") else dest
+        a2 = POSES[level][1]
+        dx_move = 0.0
+        dz_hands = 0.0
+        if ph == "reach":
+            dx_move, dz_hands = o["hand_obj_dx"], o["hand_obj_dz"] + self.grip_above
+            aligned = abs(dx_move) < 0.015 and abs(dz_hands) < 0.015 and abs(o["x_R_dot"]) < 0.03
+            self.phase_after("grasp", aligned and abs(o["h_R"] - self.height_level(level)) < 0.01, 0.3)
+        elif ph == "grasp":
+            dx_move = o["hand_obj_dx"]
+            self.phase_after("lift", o["grasped"] > 0.5, 0.2)
+            self.lift_from, self.retreat_to = o["obj_target_dz"], o["obj_target_dx"] + RETREAT
+        elif ph == "lift":  # take the weight with the arms while the compensation ramps in
+            rise = self.lift_from - o["obj_target_dz"]
+            dz_hands = 0.03 - rise
+            self.phase_after("retreat", rise > 0.02 and o["compensation"] > 0.95, 0.3)
+        elif ph == "retreat":  # back the object away from its stand before changing height
+            dx_move = o["obj_target_dx"] - self.retreat_to
+            dz_hands = 0.0
+            self.phase_after("level", abs(dx_move) < 0.03)
+        elif ph == "level":
+            dx_move = o["obj_target_dx"] - self.retreat_to
+            dz_hands = o["obj_target_dz"] + clearance
+            at_height = abs(o["h_R"] - self.height_level(dest)) < 0.01
+            self.phase_after("transport" if place else "hold", at_height and abs(dz_hands) < 0.015, 0.3)
+        elif ph in ("transport", "hold"):
+            dx_move = o["obj_target_dx"] if place else 0.0
+            dz_hands = o["obj_target_dz"] + clearance
+            if place:
+                self.phase_after("place", abs(dx_move) < 0.015 and abs(o["x_R_dot"]) < 0.03, 0.3)
+        elif ph == "place":  # lower it; let go the moment it rests, before the robot feels it
+            dx_move = o["obj_target_dx"]
+            dz_hands = o["obj_target_dz"] - 0.005
+            # Resting: at the target height, or (a tilted box lands on an edge first) no longer
+            # coming down although the hands push it down.
+            self.dz_seen.append(o["obj_target_dz"])
+            stalled = len(self.dz_seen) == self.dz_seen.maxlen and (
+                self.dz_seen[-1] - self.dz_seen[0] < 0.002 and o["obj_target_dz"] > -0.05
+            )
+            self.phase_after("release", abs(o["obj_target_dz"]) < 0.01 or stalled)
+        elif ph == "release":
+            self.phase_after("back", o["grasped"] < 0.5, 0.3)
+        elif ph in ("back", "done"):
+            dx_move = o["hand_obj_dx"] - 0.4
+            self.phase_after("done", abs(dx_move) < 0.05)
+        phi_1, phi_2 = self.hands_to(o, dz_hands, a2)
+        return {
+            "theta_tgt": self.locomotion(o, dx_move),
+            "h_H": self.height_goal(o, level),
+            "phi_1": phi_1,
+            "phi_2": phi_2,
+            "grip": grip,
+        }
+
+    def height_level(self, level: str) -> float:
+        return self.h_R_range[0] + 0.005 if level == "low" else self.h_R_range[1] - 0.005
+
+    def plan_boxlift(self, o: dict[str, float]) -> dict[str, float]:
+        if self.phase == "start":
+            self.up = o["obj_target_dz"] > 0
+        src, dst = ("low", "high") if self.up else ("high", "low")
+        return self.manipulate(o, src, dst, clearance=0.04 if self.up else 0.02, place=True)
+
+    def plan_barbelllift(self, o: dict[str, float]) -> dict[str, float]:
+        return self.manipulate(o, "bar", "high", clearance=-0.04, place=False)

@@ -5,10 +5,17 @@
 
 from __future__ import annotations
 
-import gymnasium as gym
+import os
 
-from teleop_env.mappings import MAPPINGS
-from teleop_env.tasks import TASKS
+# Headless machines render through EGL (Mesa's software renderer when there is no GPU); this must
+# be decided before mujoco is first imported.
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+import gymnasium as gym  # noqa: E402
+
+from teleop_env.mappings import MAPPINGS  # noqa: E402
+from teleop_env.tasks import TASKS  # noqa: E402
 
 __version__ = "0.1.0"
 

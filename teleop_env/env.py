@@ -132,6 +132,7 @@ class TeleopEnv(gym.Env):
             hold_box=start.hold and task.object_name == "box",
             payload_mass=mass,
         )
+        task.arrange()
         self.payload_mass = mass
         ctl = sim.controller
         ctl.compute(sim.data.sensordata, sim.command)  # a state estimate before the first step

@@ -21,10 +21,9 @@ def sim() -> RobotSim:
 
 
 def box_to_hands(sim: RobotSim) -> float:
-    """Distance from the box's centre to the point between the two hands, m."""
-    d = sim.data
-    hands = 0.5 * (d.site("hand_left").xpos + d.site("hand_right").xpos)
-    return float(np.linalg.norm(d.xpos[sim.box_id] - hands))
+    """Distance from the box's centre to where it hangs when gripped (grip_above under the hands), m."""
+    grip = sim.hands_centre() - (0.0, 0.0, sim.robot.grip_above)
+    return float(np.linalg.norm(sim.data.xpos[sim.box_id] - grip))
 
 
 def run(sim: RobotSim, seconds: float) -> dict[str, float]:

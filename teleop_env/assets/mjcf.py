@@ -5,14 +5,16 @@ MuJoCo's viewer: ``python -m mujoco.viewer --mjcf teleop_env/assets/satyrr_scene
 that the committed file matches the generator.
 
 Scene layout (x forward from the robot's start, z up; heights are of the top faces):
-- a shelf ``shelf_x`` ahead with two boards, the *low surface* at ``low_surface_height`` and the
-  *high surface* at ``high_surface_height``, open at the front so that the wheels roll under the low
-  board and the hands reach both (documented in ``SceneParams``);
-- the 2.5 kg box on the low board; the 2.5 kg barbell (a bar with two plates whose outer faces the
-  pads squeeze) on a stand behind the robot, ``barbell_x``.
+- two stands ahead, each a small top plate on a thin post: the *low surface* at
+  ``low_surface_height`` (``low_x``) and the *high surface* at ``high_surface_height`` (``high_x``).
+  The box (0.2 m) overhangs the plates (0.12 m), so the robot can grasp it and lurch forward as it
+  takes the weight without hitting the stand; the post passes between the robot's legs and the low
+  stand under its torso, so the robot can drive over the low stand to reach the high one;
+- the 2.5 kg box on the low stand; the 2.5 kg barbell (a bar with two plates whose outer faces the
+  pads squeeze) on its own stand, ``barbell_x``.
 
 Collision groups: robot geoms have contype 2 / conaffinity 1, everything else 1 / 3, so the robot
-never collides with itself but touches the floor, the shelf and the objects.
+never collides with itself but touches the floor, the stands and the objects.
 """
 
 from __future__ import annotations
@@ -30,7 +32,9 @@ DEFAULT_SCENE = ASSET_DIR / "satyrr_scene.xml"
 # The sides of the robot: name, sign of y.
 SIDES = (("left", 1.0), ("right", -1.0))
 
-PAD_HALF = (0.03, 0.006, 0.04)  # pad half sizes: along x, thickness (y), along the forearm (z)
+PAD_RADIUS = 0.012  # m: the passive gripper is a small rounded protrusion (the paper's grippers
+# hold "by friction and small protrusions"): a point contact about which a squeezed object can
+# pivot, so an object gripped above its CoM hangs level whatever the forearm's angle
 PAD_CLEARANCE = 0.002  # gap between pad and a 0.2 m object at zero roll, m
 FOREARM_RADIUS = 0.011  # the forearm stays clear of a squeezed object, outside the pads
 
@@ -46,7 +50,7 @@ def _box_inertia(m: float, sx: float, sy: float, sz: float) -> tuple[float, floa
 def _arm(p: RobotParams, side: str, sign: float, shoulder_z: float) -> str:
     """One arm: shoulder pitch (about y), shoulder roll (positive opens), elbow, pad and hand site."""
     body = BodyModel(p)
-    pad_y = -sign * (p.shoulder_half_width - 0.1 - PAD_CLEARANCE - PAD_HALF[1])
+    pad_y = -sign * (p.shoulder_half_width - 0.1 - PAD_CLEARANCE - PAD_RADIUS)
     ui = body.link_inertia(p.m_upper_arm, p.L_1)
     fi = body.link_inertia(p.m_forearm, p.L_2)
     tiny = 1e-5
@@ -59,8 +63,8 @@ def _arm(p: RobotParams, side: str, sign: float, shoulder_z: float) -> str:
         <body name="forearm_{side}" pos="{_f(0, 0, p.L_1)}">
           <joint name="elbow_{side}" type="hinge" axis="0 1 0" range="{_f(*p.phi_2_range)}" armature="0.005" damping="0.05"/>
           <inertial pos="{_f(0, 0, p.L_2 / 2)}" mass="{p.m_forearm:.6g}" diaginertia="{_f(fi, fi, tiny)}"/>
-          <geom name="forearm_{side}" type="capsule" fromto="{_f(0, 0, 0.02, 0, 0, p.L_2 - PAD_HALF[2] - 0.02)}" size="{FOREARM_RADIUS}" {ROBOT_CONTACT} rgba="0.3 0.3 0.35 1"/>
-          <geom name="pad_{side}" type="box" pos="{_f(0, pad_y, p.L_2)}" size="{_f(*PAD_HALF)}" mass="0" condim="4" friction="{_f(p.pad_friction, 0.01, 0.001)}" {ROBOT_CONTACT} rgba="0.9 0.5 0.1 1"/>
+          <geom name="forearm_{side}" type="capsule" fromto="{_f(0, 0, 0.02, 0, 0, p.L_2 - 0.04)}" size="{FOREARM_RADIUS}" {ROBOT_CONTACT} rgba="0.3 0.3 0.35 1"/>
+          <geom name="pad_{side}" type="sphere" pos="{_f(0, pad_y, p.L_2)}" size="{PAD_RADIUS}" mass="0" condim="4" friction="{_f(p.pad_friction, p.pad_torsion, 0.001)}" {ROBOT_CONTACT} rgba="0.9 0.5 0.1 1"/>
           <site name="hand_{side}" pos="{_f(0, 0, p.L_2)}" size="0.01"/>
         </body>
       </body>"""
@@ -88,13 +92,18 @@ def robot_xml(p: RobotParams) -> tuple[str, str, str]:
         for side, sign in SIDES
     )
     arms = "".join(_arm(p, side, sign, ds) for side, sign in SIDES)
+    # One leg per side, from the wheel hub up (visual: the torso slides on the leg joint).
+    legs = "".join(
+        f"""
+    <geom type="capsule" fromto="{_f(0, sign * (p.b_w / 2 - 0.025), 0, 0, sign * (p.b_w / 2 - 0.025), q_lo - sz / 2)}" size="0.015" mass="0" {VISUAL} rgba="0.5 0.5 0.55 1"/>"""
+        for _, sign in SIDES
+    )
     body_xml = f"""
   <body name="base" pos="{_f(0, 0, wr)}">
     <freejoint name="root"/>
     <camera name="tracking" mode="trackcom" pos="0.3 -2.0 0.5" xyaxes="1 0 0 0 0.2 1"/>
     <inertial pos="0 0 0" mass="{p.m_base:.6g}" diaginertia="0.004 0.004 0.004"/>
-    <geom type="capsule" fromto="{_f(0, -p.b_w / 2 + 0.02, 0, 0, p.b_w / 2 - 0.02, 0)}" size="0.02" mass="0" {VISUAL} rgba="0.4 0.4 0.45 1"/>
-    <geom type="box" pos="{_f(0, 0, q_lo / 2)}" size="{_f(0.025, 0.06, q_lo / 2)}" mass="0" {VISUAL} rgba="0.5 0.5 0.55 1"/>{wheels}
+{legs}{wheels}
     <body name="torso" pos="0 0 0">
       <joint name="leg" type="slide" axis="0 0 1" range="{_f(q_lo, q_hi)}" armature="0.05"/>
       <inertial pos="0 0 0" mass="{p.m_torso:.6g}" diaginertia="{_f(tixx, tiyy, tizz)}"/>
@@ -132,20 +141,16 @@ def robot_xml(p: RobotParams) -> tuple[str, str, str]:
     return body_xml, motors, sensors
 
 
-def _shelf(s: SceneParams, x: float) -> str:
-    depth, width = s.surface_size
-    t = 0.02  # board thickness
-    boards = "".join(
-        f"""
-    <geom name="{name}_surface" type="box" pos="{_f(x + depth / 2, 0, h - t / 2)}" size="{_f(depth / 2, width / 2, t / 2)}" rgba="0.55 0.4 0.25 1"/>"""
-        for name, h in (("low", s.low_surface_height), ("high", s.high_surface_height))
-    )
-    posts = "".join(
-        f"""
-    <geom type="box" pos="{_f(x + depth - 0.02, sy * (width / 2 - 0.02), s.high_surface_height / 2)}" size="{_f(0.02, 0.02, s.high_surface_height / 2)}" rgba="0.45 0.3 0.2 1"/>"""
-        for sy in (1, -1)
-    )
-    return boards + posts
+def _stand(name: str, s: SceneParams, x: float, height: float, top: tuple[float, float]) -> str:
+    """A stand: a thin central post under a small top plate, its top face at ``height``.
+
+    The post fits between the robot's legs and wheels, and a stand no higher than the low surface
+    passes under the torso, so the robot can drive over the low stand.
+    """
+    t = 0.02  # plate thickness
+    return f"""
+  <geom name="{name}" type="box" pos="{_f(x, 0, height - t / 2)}" size="{_f(top[0] / 2, top[1] / 2, t / 2)}" rgba="0.55 0.4 0.25 1"/>
+  <geom name="{name}_post" type="box" pos="{_f(x, 0, (height - t) / 2)}" size="{_f(0.02, 0.02, (height - t) / 2)}" rgba="0.45 0.3 0.2 1"/>"""
 
 
 def _box(s: SceneParams, x: float, z: float) -> str:
@@ -170,29 +175,34 @@ def _barbell(s: SceneParams, x: float, stand_h: float) -> str:
     <geom name="plate_{side}" type="cylinder" pos="{_f(0, sign * plate_y, 0)}" euler="90 0 0" size="{_f(r, t / 2)}" mass="0" condim="4" friction="{_f(s.box_friction, 0.01, 0.001)}" rgba="0.15 0.15 0.15 1"/>"""
         for side, sign in SIDES
     )
-    return f"""
-  <geom name="barbell_stand" type="box" pos="{_f(x, 0, stand_h / 2)}" size="{_f(0.08, 0.15, stand_h / 2)}" rgba="0.4 0.4 0.5 1"/>
+    stand = _stand("barbell_stand", s, x, stand_h, (0.06, s.barbell_width + 0.04))
+    return f"""{stand}
   <body name="barbell" pos="{_f(x, 0, stand_h + r)}">
     <freejoint name="barbell"/>
-    <inertial pos="0 0 0" mass="{mp * 2 + mb:.6g}" diaginertia="{_f(ixx, iyy, ixx)}"/>
-    <geom name="bar" type="capsule" fromto="{_f(0, -s.barbell_width / 2 - 0.05, 0, 0, s.barbell_width / 2 + 0.05, 0)}" size="{s.bar_radius:.6g}" mass="0" rgba="0.7 0.7 0.7 1"/>{plates}
+    <inertial pos="0 0 0" mass="{mp * 2 + mb:.10g}" diaginertia="{_f(ixx, iyy, ixx)}"/>
+    <geom name="bar" type="capsule" fromto="{_f(0, -s.barbell_width / 2 - 0.05, 0, 0, s.barbell_width / 2 + 0.05, 0)}" size="{s.bar_radius:.10g}" mass="0" rgba="0.7 0.7 0.7 1"/>{plates}
   </body>"""
 
 
 def scene_xml(
     robot: RobotParams | None = None,
     scene: SceneParams | None = None,
-    shelf_x: float = 0.9,
+    low_x: float = 0.8,
+    high_x: float = 1.6,
     barbell_x: float = -0.9,
     barbell_stand_height: float | None = None,
 ) -> str:
-    """The full MJCF of a scene with the robot at the origin, the shelf, the box and the barbell."""
+    """The full MJCF of a scene: the robot at the origin, the low stand at ``low_x`` with the box
+    on it, the high stand at ``high_x`` and the barbell on its stand at ``barbell_x`` (m)."""
     robot = robot or RobotParams()
     scene = scene or SceneParams()
     if barbell_stand_height is None:
         barbell_stand_height = scene.low_surface_height
     body, motors, sensors = robot_xml(robot)
-    box_x = shelf_x + scene.surface_size[0] / 2 - 0.03
+    top = scene.surface_size
+    stands = _stand("low_surface", scene, low_x, scene.low_surface_height, top) + _stand(
+        "high_surface", scene, high_x, scene.high_surface_height, top
+    )
     return f"""<mujoco model="satyrr_scene">
   <!-- Generated by teleop_env/assets/mjcf.py from teleop_env/params.py; do not edit by hand. -->
   <compiler angle="radian" autolimits="true"/>
@@ -212,7 +222,7 @@ def scene_xml(
   <worldbody>
   <light pos="0 0 3" dir="0 0 -1" directional="true"/>
   <geom name="floor" type="plane" size="10 10 0.05" material="grid" friction="{_f(scene.floor_friction, 0.005, 0.0001)}"/>
-{_shelf(scene, shelf_x)}{_box(scene, box_x, scene.low_surface_height)}{_barbell(scene, barbell_x, barbell_stand_height)}{body}
+{stands}{_box(scene, low_x, scene.low_surface_height)}{_barbell(scene, barbell_x, barbell_stand_height)}{body}
   </worldbody>
   <actuator>
 {motors}

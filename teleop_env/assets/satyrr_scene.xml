@@ -18,16 +18,17 @@
   <light pos="0 0 3" dir="0 0 -1" directional="true"/>
   <geom name="floor" type="plane" size="10 10 0.05" material="grid" friction="1 0.005 0.0001"/>
 
-    <geom name="low_surface" type="box" pos="1.05 0 0.14" size="0.15 0.25 0.01" rgba="0.55 0.4 0.25 1"/>
-    <geom name="high_surface" type="box" pos="1.05 0 0.44" size="0.15 0.25 0.01" rgba="0.55 0.4 0.25 1"/>
-    <geom type="box" pos="1.18 0.23 0.225" size="0.02 0.02 0.225" rgba="0.45 0.3 0.2 1"/>
-    <geom type="box" pos="1.18 -0.23 0.225" size="0.02 0.02 0.225" rgba="0.45 0.3 0.2 1"/>
-  <body name="box" pos="1.02 0 0.25">
+  <geom name="low_surface" type="box" pos="0.8 0 0.14" size="0.06 0.06 0.01" rgba="0.55 0.4 0.25 1"/>
+  <geom name="low_surface_post" type="box" pos="0.8 0 0.065" size="0.02 0.02 0.065" rgba="0.45 0.3 0.2 1"/>
+  <geom name="high_surface" type="box" pos="1.6 0 0.44" size="0.06 0.06 0.01" rgba="0.55 0.4 0.25 1"/>
+  <geom name="high_surface_post" type="box" pos="1.6 0 0.215" size="0.02 0.02 0.215" rgba="0.45 0.3 0.2 1"/>
+  <body name="box" pos="0.8 0 0.25">
     <freejoint name="box"/>
     <inertial pos="0 0 0" mass="2.5" diaginertia="0.01666666667 0.01666666667 0.01666666667"/>
     <geom name="box" type="box" size="0.1 0.1 0.1" mass="0" condim="4" friction="1 0.01 0.001" rgba="0.8 0.6 0.3 1"/>
   </body>
-  <geom name="barbell_stand" type="box" pos="-0.9 0 0.075" size="0.08 0.15 0.075" rgba="0.4 0.4 0.5 1"/>
+  <geom name="barbell_stand" type="box" pos="-0.9 0 0.14" size="0.03 0.12 0.01" rgba="0.55 0.4 0.25 1"/>
+  <geom name="barbell_stand_post" type="box" pos="-0.9 0 0.065" size="0.02 0.02 0.065" rgba="0.45 0.3 0.2 1"/>
   <body name="barbell" pos="-0.9 0 0.22">
     <freejoint name="barbell"/>
     <inertial pos="0 0 0" mass="2.5" diaginertia="0.02001458333 0.0055125 0.02001458333"/>
@@ -39,8 +40,9 @@
     <freejoint name="root"/>
     <camera name="tracking" mode="trackcom" pos="0.3 -2.0 0.5" xyaxes="1 0 0 0 0.2 1"/>
     <inertial pos="0 0 0" mass="0.6" diaginertia="0.004 0.004 0.004"/>
-    <geom type="capsule" fromto="0 -0.086 0 0 0.086 0" size="0.02" mass="0" contype="0" conaffinity="0" group="1" rgba="0.4 0.4 0.45 1"/>
-    <geom type="box" pos="0 0 0.1543421638" size="0.025 0.06 0.1543421638" mass="0" contype="0" conaffinity="0" group="1" rgba="0.5 0.5 0.55 1"/>
+
+    <geom type="capsule" fromto="0 0.081 0 0 0.081 0.1986843275" size="0.015" mass="0" contype="0" conaffinity="0" group="1" rgba="0.5 0.5 0.55 1"/>
+    <geom type="capsule" fromto="0 -0.081 0 0 -0.081 0.1986843275" size="0.015" mass="0" contype="0" conaffinity="0" group="1" rgba="0.5 0.5 0.55 1"/>
     <body name="wheel_left" pos="0 0.106 0">
       <joint name="wheel_left" type="hinge" axis="0 1 0"/>
       <inertial pos="0 0 0" mass="0.33" diaginertia="0.00032175 0.000594 0.00032175"/>
@@ -55,8 +57,8 @@
     </body>
     <body name="torso" pos="0 0 0">
       <joint name="leg" type="slide" axis="0 0 1" range="0.3086843275 0.4671429741" armature="0.05"/>
-      <inertial pos="0 0 0" mass="9.64" diaginertia="0.1111813333 0.1169822038 0.05944666667"/>
-      <geom name="torso" type="box" pos="0 0 -0.09545124481" size="0.08 0.11 0.15" mass="0" contype="2" conaffinity="1" rgba="0.75 0.75 0.8 1"/>
+      <inertial pos="0 0 0" mass="9.64" diaginertia="0.07776266667 0.1169822038 0.05944666667"/>
+      <geom name="torso" type="box" pos="0 0 -0.05545124481" size="0.08 0.11 0.11" mass="0" contype="2" conaffinity="1" rgba="0.75 0.75 0.8 1"/>
       <geom name="head" type="sphere" pos="0.02 0 0.1245487552" size="0.06" mass="0" contype="2" conaffinity="1" rgba="0.2 0.2 0.25 1"/>
       <site name="imu" pos="0 0 0" size="0.01"/>
       <camera name="fpv" pos="0.08 0 0.1245487552" xyaxes="0 -1 0 0.42 0 0.91" fovy="80"/>
@@ -68,8 +70,8 @@
         <body name="forearm_left" pos="0 0 0.119">
           <joint name="elbow_left" type="hinge" axis="0 1 0" range="-2.6 0.3" armature="0.005" damping="0.05"/>
           <inertial pos="0 0 0.145" mass="0.25" diaginertia="0.001752083333 0.001752083333 1e-05"/>
-          <geom name="forearm_left" type="capsule" fromto="0 0 0.02 0 0 0.23" size="0.011" contype="2" conaffinity="1" rgba="0.3 0.3 0.35 1"/>
-          <geom name="pad_left" type="box" pos="0 -0.012 0.29" size="0.03 0.006 0.04" mass="0" condim="4" friction="1 0.01 0.001" contype="2" conaffinity="1" rgba="0.9 0.5 0.1 1"/>
+          <geom name="forearm_left" type="capsule" fromto="0 0 0.02 0 0 0.25" size="0.011" contype="2" conaffinity="1" rgba="0.3 0.3 0.35 1"/>
+          <geom name="pad_left" type="sphere" pos="0 -0.006 0.29" size="0.012" mass="0" condim="4" friction="1 0.002 0.001" contype="2" conaffinity="1" rgba="0.9 0.5 0.1 1"/>
           <site name="hand_left" pos="0 0 0.29" size="0.01"/>
         </body>
       </body>
@@ -81,8 +83,8 @@
         <body name="forearm_right" pos="0 0 0.119">
           <joint name="elbow_right" type="hinge" axis="0 1 0" range="-2.6 0.3" armature="0.005" damping="0.05"/>
           <inertial pos="0 0 0.145" mass="0.25" diaginertia="0.001752083333 0.001752083333 1e-05"/>
-          <geom name="forearm_right" type="capsule" fromto="0 0 0.02 0 0 0.23" size="0.011" contype="2" conaffinity="1" rgba="0.3 0.3 0.35 1"/>
-          <geom name="pad_right" type="box" pos="0 0.012 0.29" size="0.03 0.006 0.04" mass="0" condim="4" friction="1 0.01 0.001" contype="2" conaffinity="1" rgba="0.9 0.5 0.1 1"/>
+          <geom name="forearm_right" type="capsule" fromto="0 0 0.02 0 0 0.25" size="0.011" contype="2" conaffinity="1" rgba="0.3 0.3 0.35 1"/>
+          <geom name="pad_right" type="sphere" pos="0 0.006 0.29" size="0.012" mass="0" condim="4" friction="1 0.002 0.001" contype="2" conaffinity="1" rgba="0.9 0.5 0.1 1"/>
           <site name="hand_right" pos="0 0 0.29" size="0.01"/>
         </body>
       </body>

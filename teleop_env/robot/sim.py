@@ -100,17 +100,18 @@ class RobotSim:
         return 0.5 * (d.site("hand_left").xpos + d.site("hand_right").xpos)
 
     def place_box_in_hands(self) -> None:
-        """Put the box at rest between the pads, aligned with the torso."""
+        """Put the box at rest between the pads, level, its CoM ``grip_above`` below the hands."""
         d, b = self.data, self.box_qadr
-        d.qpos[b : b + 3] = self.hands_centre()
-        d.qpos[b + 3 : b + 7] = d.xquat[self.torso_id]
+        d.qpos[b : b + 3] = self.hands_centre() - (0.0, 0.0, self.robot.grip_above)
+        d.qpos[b + 3 : b + 7] = (1.0, 0.0, 0.0, 0.0)
         dof = int(self.model.jnt_dofadr[self.model.joint("box").id])
         d.qvel[dof : dof + 6] = 0.0
         mujoco.mj_forward(self.model, d)
 
     def box_held(self, tolerance: float = 0.03) -> bool:
-        """Whether the box's centre is within ``tolerance`` (m) of the hands' centre."""
-        return bool(np.linalg.norm(self.data.xpos[self.box_id] - self.hands_centre()) < tolerance)
+        """Whether the box hangs where it was gripped, within ``tolerance`` (m)."""
+        grip = self.hands_centre() - (0.0, 0.0, self.robot.grip_above)
+        return bool(np.linalg.norm(self.data.xpos[self.box_id] - grip) < tolerance)
 
     def step(self, n: int = 1) -> None:
         """Advance n physics steps, running the controller before each."""

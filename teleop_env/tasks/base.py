@@ -41,8 +41,11 @@ class Task:
 
     # --- episode ---------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator) -> Start:
-        """Draw the episode and pose the scene's props; returns how the robot starts."""
+        """Draw the episode; returns how the robot starts."""
         raise NotImplementedError
+
+    def arrange(self) -> None:
+        """Pose the props for the drawn episode (after the robot has been reset)."""
 
     def target_vector(self) -> tuple[float, float]:
         """Target minus object, (forward, up) in m."""
@@ -66,6 +69,23 @@ class Task:
         return self.sim.data.xpos[self.obj_id]
 
     def place_object(self, pos: tuple[float, float, float]) -> None:
-        d, a = self.sim.data, self.obj_qadr
+        """Put the object at rest at ``pos`` (its CoM, m), upright."""
+        import mujoco
+
+        d, m, a = self.sim.data, self.sim.model, self.obj_qadr
         d.qpos[a : a + 3] = pos
         d.qpos[a + 3 : a + 7] = (1.0, 0.0, 0.0, 0.0)
+        dof = int(m.jnt_dofadr[m.joint(self.object_name).id])
+        d.qvel[dof : dof + 6] = 0.0
+        mujoco.mj_forward(m, d)
+
+    def object_touches(self, geom: str) -> bool:
+        """Whether the object is in contact with the named geom."""
+        m, d = self.sim.model, self.sim.data
+        gid = m.geom(geom).id
+        body = self.obj_id
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact[i].geom1), int(d.contact[i].geom2)
+            if (g1 == gid and m.geom_bodyid[g2] == body) or (g2 == gid and m.geom_bodyid[g1] == body):
+                return True
+        return False

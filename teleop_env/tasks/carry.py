@@ -18,7 +18,8 @@ class Carry(Task):
     object_name = "box"
     duration = 30.0
     layout: ClassVar[dict[str, float]] = {
-        "shelf_x": -12.0,
+        "low_x": -12.0,
+        "high_x": -13.0,
         "barbell_x": -14.0,
     }  # props out of the way, behind the robot
     success_hold = 1.0
