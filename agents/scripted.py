@@ -147,7 +147,7 @@ class ScriptedPilot:
             # Lean back against most of the felt push, and let the robot's motion say the rest:
             # the force overstates the lean the robot needs, since the pilot cannot tell the
             # payload's part of it from the DCM error's.
-            theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.85 * self.F_slow / (self.m_H * G)
+            theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.75 * self.F_slow / (self.m_H * G)
         else:
             theta = 0.04 * g * dx - 0.10 * g * o["x_R_dot"]
         # Never lean further back than the heels can bring the body back from.
@@ -228,9 +228,8 @@ class ScriptedPilot:
             self.phase, self.since, self.t_phase = name, None, self.t
 
     def height_goal(self, o: dict[str, float], level: str) -> float:
-        """Squat so the robot goes to its lowest ("low") or highest ("high") height."""
-        goal = self.h_R_range[0] + 0.005 if level == "low" else self.h_R_range[1] - 0.005
-        return self.squat_to(o, goal - o["h_R"])
+        """Squat so the robot goes to the height of a level (see :meth:`height_level`)."""
+        return self.squat_to(o, self.height_level(level) - o["h_R"])
 
     def manipulate(self, o: dict[str, float], source: str, dest: str, clearance: float, place: bool):
         """Reach the object on a surface at ``source`` height, grasp, lift, pull back, carry it to
@@ -296,7 +295,8 @@ class ScriptedPilot:
         }
 
     def height_level(self, level: str) -> float:
-        return self.h_R_range[0] + 0.005 if level == "low" else self.h_R_range[1] - 0.005
+        """The robot height for a level: the highest for the high surface, else the lowest."""
+        return self.h_R_range[1] - 0.005 if level == "high" else self.h_R_range[0] + 0.005
 
     def plan_boxlift(self, o: dict[str, float]) -> dict[str, float]:
         if self.phase == "start":

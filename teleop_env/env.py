@@ -135,11 +135,12 @@ class TeleopEnv(gym.Env):
         task.arrange()
         self.payload_mass = mass
         ctl = sim.controller
-        ctl.compute(sim.data.sensordata, sim.command)  # a state estimate before the first step
+        sim.command.payload_in_setpoint = self.mapping.payload_in_setpoint
         ctl.alpha = 1.0 if start.hold else 0.0
+        ctl.compute(sim.data.sensordata, sim.command)  # a state estimate before the first step
         # The pilot starts synchronised with the robot: their lean is the robot's pitch minus the
         # setpoint the robot tracks; their squat and arms are the robot's height and arms.
-        theta_H0 = sim.true_pitch() - (ctl.theta_eq if self.mapping.use_setpoint else 0.0)
+        theta_H0 = sim.true_pitch() - ctl.theta_star
         self.body.reset(theta_H=theta_H0, phi_1=start.phi_1, phi_2=start.phi_2)
         self.body.h_H = self._inverse_height(start.h_R)
         self.body.grip = 1.0 if start.hold else 0.0

@@ -85,7 +85,12 @@ class RobotParams(Validated):
     h_R_nom: float = param(0.40, "m", "S: nominal CoM height above the axle", lo=0.05)
     h_R_min: float = param(0.28, "m", "S: lowest CoM height (legs folded)", lo=0.05)
     h_R_max: float = param(0.43, "m", "S: highest CoM height (legs stretched)", lo=0.05)
-    torso_size: tuple = param((0.16, 0.22, 0.22), "m", "S: torso box depth, width, height; clears the low stand at the lowest height", lo=1e-3)
+    torso_size: tuple = param(
+        (0.16, 0.22, 0.22),
+        "m",
+        "S: torso box depth, width, height; clears the low stand at the lowest height",
+        lo=1e-3,
+    )
     I_b: float = param(0.25, "kg m^2", "L: body pitch inertia about its CoM at nominal height", lo=1e-4)
     tau_wheel: float = param(7.0, "N m", "L: wheel torque limit", lo=1e-3)
     tau_leg: float = param(17.0, "N m", "L: hip/knee torque limit", lo=1e-3)
@@ -97,8 +102,12 @@ class RobotParams(Validated):
     phi_2_range: tuple = param((-2.6, 0.3), "rad", "S: elbow, negative flexes the forearm forward")
     roll_range: tuple = param((-0.3, 0.3), "rad", "S: shoulder roll (positive opens the arms)")
     pad_friction: float = param(1.0, "-", "S: rubber pad on cardboard/steel (model.md §7)", lo=0.0)
-    pad_torsion: float = param(0.002, "m", "S: torsional friction of a small rounded pad: a gripped object pivots, damped", lo=0.0)
-    grip_above: float = param(0.04, "m", "S: hands grip this far above an object's CoM, so it hangs level", lo=0.0, hi=0.09)
+    pad_torsion: float = param(
+        0.002, "m", "S: torsional friction of a small rounded pad: a gripped object pivots, damped", lo=0.0
+    )
+    grip_above: float = param(
+        0.04, "m", "S: hands grip this far above an object's CoM, so it hangs level", lo=0.0, hi=0.09
+    )
     wheel_friction: float = param(
         1.0, "-", "S: rubber on floor; no slip at the controller's accelerations", lo=0.0
     )
@@ -194,7 +203,11 @@ class ControlParams(Validated):
         8.0, "N m", "S: about 30 N per pad, Coulomb needs 12.3 N for 2.5 kg", lo=0.0
     )
     compensation_ramp: float = param(
-        1.5, "s", "model.md §6: ramp theta* on over 1-3 s, never step it", lo=1e-3
+        0.5,
+        "s",
+        "S: ramp theta* in, never step it (model.md §6); a lifted weight arrives at once and a "
+        "1-3 s ramp lets the free-rolling robot of the DCM mapping run away with it",
+        lo=1e-3,
     )
     mass_error: float = param(
         0.0, "-", "P: the a-priori mass is known within 10 %; relative error", lo=-0.5, hi=0.5
@@ -223,7 +236,9 @@ class SceneParams(Validated):
     high_surface_height: float = param(
         0.45, "m", "S: box centre 0.55 m, shoulder height at the highest", lo=0.0
     )
-    surface_size: tuple = param((0.12, 0.12), "m", "S: top plate of each stand, smaller than the box so it overhangs", lo=0.05)
+    surface_size: tuple = param(
+        (0.12, 0.12), "m", "S: top plate of each stand, smaller than the box so it overhangs", lo=0.05
+    )
     box_mass: float = param(2.5, "kg", "P: the paper's box", lo=1e-3)
     box_size: float = param(0.2, "m", "S: edge of the cubic box (about 0.2 m)", lo=0.05, hi=0.23)
     box_friction: float = param(1.0, "-", "S: cardboard with a high-friction grip tape", lo=0.0)

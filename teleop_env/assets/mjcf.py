@@ -180,7 +180,7 @@ def _barbell(s: SceneParams, x: float, stand_h: float) -> str:
   <body name="barbell" pos="{_f(x, 0, stand_h + r)}">
     <freejoint name="barbell"/>
     <inertial pos="0 0 0" mass="{mp * 2 + mb:.10g}" diaginertia="{_f(ixx, iyy, ixx)}"/>
-    <geom name="bar" type="capsule" fromto="{_f(0, -s.barbell_width / 2 - 0.05, 0, 0, s.barbell_width / 2 + 0.05, 0)}" size="{s.bar_radius:.10g}" mass="0" rgba="0.7 0.7 0.7 1"/>{plates}
+    <geom name="bar" type="capsule" fromto="{_f(0, -plate_y, 0, 0, plate_y, 0)}" size="{s.bar_radius:.10g}" mass="0" rgba="0.7 0.7 0.7 1"/>{plates}
   </body>"""
 
 

@@ -32,7 +32,7 @@
   <body name="barbell" pos="-0.9 0 0.22">
     <freejoint name="barbell"/>
     <inertial pos="0 0 0" mass="2.5" diaginertia="0.02001458333 0.0055125 0.02001458333"/>
-    <geom name="bar" type="capsule" fromto="0 -0.15 0 0 0.15 0" size="0.012" mass="0" rgba="0.7 0.7 0.7 1"/>
+    <geom name="bar" type="capsule" fromto="0 -0.085 0 0 0.085 0" size="0.012" mass="0" rgba="0.7 0.7 0.7 1"/>
     <geom name="plate_left" type="cylinder" pos="0 0.085 0" euler="90 0 0" size="0.07 0.015" mass="0" condim="4" friction="1 0.01 0.001" rgba="0.15 0.15 0.15 1"/>
     <geom name="plate_right" type="cylinder" pos="0 -0.085 0" euler="90 0 0" size="0.07 0.015" mass="0" condim="4" friction="1 0.01 0.001" rgba="0.15 0.15 0.15 1"/>
   </body>

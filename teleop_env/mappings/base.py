@@ -17,7 +17,7 @@ class Mapping:
     """
 
     name = "base"
-    use_setpoint = True  # the robot tracks the payload setpoint theta*
+    payload_in_setpoint = True  # the robot's setpoint theta* balances the payload too
 
     def __init__(self, robot: RobotParams, pilot: PilotParams, params: MappingParams, dt: float) -> None:
         self.robot, self.pilot, self.p, self.dt = robot, pilot, params, dt

@@ -20,7 +20,7 @@ from teleop_env.robot.controller import RobotCommand, RobotState, WholeBodyContr
 
 class DCMMapping(Mapping):
     name = "DCM"
-    use_setpoint = True  # theta* from the payload model (False: theta* = 0, the Manual mapping)
+    payload_in_setpoint = True  # theta* balances the payload (False: the Manual mapping)
 
     def locomotion(self, body: PilotBody, state: RobotState, cmd: RobotCommand) -> None:
         omega_R = self.omega(state.h_R)
@@ -28,7 +28,7 @@ class DCMMapping(Mapping):
         cmd.theta_dot_ref = omega_R / body.omega_H * body.theta_H_dot
         cmd.F_ff = self.gamma_R * (self.p.F_ff_star + body.p_H / body.h_H)
         cmd.track_position = False
-        cmd.use_setpoint = self.use_setpoint
+        cmd.payload_in_setpoint = self.payload_in_setpoint
         cmd.x_des, cmd.x_dot_des = state.x_R, state.x_R_dot  # unused; keeps a switch bumpless
 
     def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:

@@ -1,5 +1,7 @@
-"""Manual mapping (model.md §4.3): the DCM mapping with theta* = 0. The robot does not lean for the
-payload; the pilot feels its moment as an equivalent force and must lean back themselves:
+"""Manual mapping (model.md §4.3): the DCM mapping without payload compensation. The robot's
+setpoint theta* balances only its own body and arms (model.md writes theta* = 0; our arms have
+mass, and balancing them is the robot's business, not the pilot's); the robot does not lean for
+the payload, whose moment the pilot feels as an equivalent force and must lean back against:
 
     F_fb = F_fb^DCM(theta* = 0) + (gamma_H / gamma_R) M_ext^y / h_R,   M_ext^y = m_obj g x_ee
 
@@ -20,7 +22,7 @@ from teleop_env.robot.controller import RobotState, WholeBodyController
 
 class ManualMapping(DCMMapping):
     name = "Manual"
-    use_setpoint = False
+    payload_in_setpoint = False
 
     def payload_force(self, state: RobotState, ctl: WholeBodyController) -> float:
         """(gamma_H / gamma_R) M_ext^y / h_R, N."""

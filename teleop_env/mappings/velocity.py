@@ -24,7 +24,7 @@ class VelocityMapping(Mapping):
         cmd.x_des, cmd.x_dot_des = self.x, self.v
         cmd.theta_ref = cmd.theta_dot_ref = cmd.F_ff = 0.0
         cmd.track_position = True
-        cmd.use_setpoint = True
+        cmd.payload_in_setpoint = True
 
     def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:
         return 0.0

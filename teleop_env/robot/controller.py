@@ -37,7 +37,9 @@ class RobotCommand:
     """The reference a mapping sends to the robot (SI units; angles in rad).
 
     The balance controller tracks theta_des = theta* + theta_ref and theta_des_dot = theta*_dot +
-    theta_dot_ref, where theta* is the payload setpoint (zero when ``use_setpoint`` is off).
+    theta_dot_ref, where theta* is the setpoint of Eqs. 7-10 that puts the CoM over the axle: of
+    the robot and its held payload, or (``payload_in_setpoint`` off, the Manual mapping) of the
+    robot's own body and arms only, leaving the payload to the pilot.
     """
 
     x_des: float = 0.0  # m, wheel position reference
@@ -53,7 +55,7 @@ class RobotCommand:
     grip: float = 0.0  # 0 open .. 1 full squeeze
     payload_mass: float = 0.0  # kg, the object's mass as known before the grasp
     compensate: bool = False  # payload compensation (left trigger); ramps in and out
-    use_setpoint: bool = True  # False: theta* = 0, the robot does not lean for anything
+    payload_in_setpoint: bool = True  # False: theta* leaves the payload out (Manual)
 
 
 @dataclass
@@ -168,10 +170,12 @@ class WholeBodyController:
             alpha_dot * m_est,
             s.h_R_dot,
         )
-        if cmd.use_setpoint:
+        if cmd.payload_in_setpoint:
             self.theta_star, self.theta_star_dot = self.theta_eq, self.theta_eq_dot
         else:
-            self.theta_star = self.theta_star_dot = 0.0
+            self.theta_star, self.theta_star_dot = self.setpoint(
+                s.h_R, phi_1, phi_2, 0.0, 0.5 * (av[0] + av[3]), 0.5 * (av[2] + av[5]), 0.0, s.h_R_dot
+            )
 
         # Legs: rate-limited height reference, PD with gravity feed-forward of what rides on them.
         h_des = min(max(cmd.h_des, p.h_R_min), p.h_R_max)

@@ -37,11 +37,7 @@ class BarbellLift(Task):
         return max(0.0, self.target_vector()[1])
 
     def satisfied(self, grasped: bool) -> bool:
-        return (
-            grasped
-            and self.target_vector()[1] <= 0.0
-            and abs(self.sim.controller.state.x_R_dot) < 0.1
-        )
+        return grasped and self.target_vector()[1] <= 0.0 and abs(self.sim.controller.state.x_R_dot) < 0.1
 
     def placement_error(self) -> float:
         return self.distance()

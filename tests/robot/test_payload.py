@@ -60,9 +60,10 @@ def test_setpoint_puts_combined_com_over_the_axle(sim, phi_1, phi_2):
 
 
 def test_without_compensation_it_cannot_hold_position(sim):
-    """theta_des = 0 with 2.5 kg held in front: the LQR trades position for pitch and rolls away."""
+    """theta_des = theta*(m_obj = 0) with 2.5 kg held in front: the LQR trades position for pitch
+    and rolls away."""
     sim.reset(hold_box=True, phi_1=2.0, phi_2=-0.8, theta=0.0)
-    sim.command.use_setpoint = False
+    sim.command.payload_in_setpoint = False
     x0 = sim.axle_position()[0]
     run(sim, 5.0)
     assert abs(sim.axle_position()[0] - x0) > 0.05
