@@ -63,12 +63,16 @@ class ScriptedPilot:
 
     kind = "scripted"
 
-    def __init__(self, env, profile: str = "expert", seed: int | None = None) -> None:
+    def __init__(
+        self, env, profile: str = "expert", seed: int | None = None, draw_in: bool | None = None
+    ) -> None:
         if profile not in PROFILES:
             raise ValueError(f"profile must be one of {sorted(PROFILES)}, got {profile!r}")
         u = env.unwrapped
         self.profile_name, self.profile = profile, PROFILES[profile]
         self.task, self.mapping = u.task_name, u.mapping_name
+        # Draw a carried object in towards the body: by default only in Manual, where it pays.
+        self.draw_in = self.mapping == "Manual" if draw_in is None else bool(draw_in)
         self.dt = u.dt
         self.m_H = u.pilot_params.m_H
         self.p_H_min = u.pilot_params.p_H_min
@@ -174,7 +178,7 @@ class ScriptedPilot:
     def carry_pose(self, o: dict[str, float]) -> tuple[float, float]:
         """Arm angles while carrying: where the object is, or, in Manual, drawn in towards the body
         over a second (the paper's pilots did this to shrink the moment they had to resist)."""
-        if self.mapping != "Manual":
+        if not self.draw_in:
             return self.hold_pose
         w = min(1.0, (self.t - self.t_grasp) / 1.0)
         return (

@@ -12,10 +12,10 @@ import os
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
-import gymnasium as gym  # noqa: E402
+import gymnasium as gym
 
-from teleop_env.mappings import MAPPINGS  # noqa: E402
-from teleop_env.tasks import TASKS  # noqa: E402
+from teleop_env.mappings import MAPPINGS
+from teleop_env.tasks import TASKS
 
 __version__ = "0.1.0"
 

@@ -10,6 +10,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import mujoco
 import numpy as np
+from gymnasium.error import ResetNeeded
 
 from teleop_env.hmi import HapticChannel, HMICommand, PilotBody
 from teleop_env.mappings import MAPPINGS
@@ -123,7 +124,7 @@ class TeleopEnv(gym.Env):
         sim, task = self.sim, self.task
         mass = float(rng.uniform(*self._mass_range))
         self._set_object_mass(mass)
-        start = task.reset(rng)
+        start = task.reset(rng, options)
         sim.reset(
             h_R=start.h_R,
             phi_1=start.phi_1,
@@ -168,7 +169,7 @@ class TeleopEnv(gym.Env):
 
     def step(self, action):
         if self._episode_over:
-            raise RuntimeError("step() called on a finished episode: call reset() first")
+            raise ResetNeeded("step() called on a finished episode: call reset() first")
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (len(self.action_names),):
             raise ValueError(f"action must have shape ({len(self.action_names)},), got {np.shape(action)}")

@@ -1,5 +1,7 @@
-"""``teleop-demo``: the robot balances, squats to its lowest height and back, then takes a 2.5 kg box
-and holds it with the payload compensation on. Prints a one-screen summary per phase."""
+"""``teleop-demo``: the scripted expert pilot drives Carry and BoxLift with each of the three
+mappings and a table of the episode metrics is printed per task and mapping. ``--balance`` runs the
+robot-only demo instead: it balances, squats to its lowest height and back, then takes a 2.5 kg box
+and holds it with the payload compensation on, with a one-screen summary per phase."""
 
 from __future__ import annotations
 
@@ -107,13 +109,75 @@ def run_demo(video: str | None = None, progress: bool = True) -> list[PhaseLog]:
     return logs
 
 
+TABLE_METRICS = (
+    ("success", "success", 1.0, ".2f"),
+    ("time s", "completion_time", 1.0, ".1f"),
+    ("F rms N", "F_hmi_rms", 1.0, ".1f"),
+    ("F peak N", "F_hmi_peak", 1.0, ".0f"),
+    ("lean max deg", "theta_H_max", 180 / math.pi, ".1f"),
+    ("DCM rmse", "dcm_rmse", 1.0, ".3f"),
+    ("fell", "fell", 1.0, ".2f"),
+    ("dropped", "dropped", 1.0, ".2f"),
+)
+
+
+def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> dict[tuple[str, str], list[dict]]:
+    """The scripted expert on each task and mapping; prints the mean of each metric over the seeds."""
+    import gymnasium as gym
+
+    import teleop_env  # noqa: F401  (registers the IDs)
+    from agents.scripted import ScriptedPilot
+    from teleop_env.mappings import MAPPINGS
+
+    results: dict[tuple[str, str], list[dict]] = {}
+    runs = [(t, m, s) for t in tasks for m in MAPPINGS for s in range(seeds)]
+    for task, mapping, seed in tqdm(runs, desc="teleop-demo", unit="episode", disable=not progress):
+        env = gym.make(f"teleop/{task}-{mapping}-v0")
+        pilot = ScriptedPilot(env, "expert", seed=seed)
+        obs, info = env.reset(seed=seed)
+        while True:
+            obs, _, term, trunc, _info = env.step(pilot.act(obs))
+            if term or trunc:
+                break
+        results.setdefault((task, mapping), []).append(env.unwrapped.episode_metrics())
+        env.close()
+    header = f"{'task':<12} {'mapping':<9}" + "".join(f" {h:>12}" for h, *_ in TABLE_METRICS)
+    print(f"scripted expert, {seeds} seed(s) each, means")
+    print(header)
+    for (task, mapping), ms in results.items():
+        cells = "".join(
+            f" {np.nanmean([m[key] for m in ms]) * scale:>12{fmt}}"
+            if any(np.isfinite(m[key]) for m in ms)
+            else f" {'-':>12}"
+            for _, key, scale, fmt in TABLE_METRICS
+        )
+        print(f"{task:<12} {mapping:<9}{cells}")
+    return results
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="teleop-demo", description=__doc__)
-    parser.add_argument("--video", metavar="FILE.mp4", help="write a video from the tracking camera")
+    parser.add_argument("--balance", action="store_true", help="run the robot-only balance demo")
+    parser.add_argument(
+        "--tasks", default="Carry,BoxLift", help="comma-separated tasks (default: %(default)s)"
+    )
+    parser.add_argument("--seeds", type=int, default=3, help="episodes per task and mapping (default: 3)")
+    parser.add_argument("--video", metavar="FILE.mp4", help="balance demo: write a tracking-camera video")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
     try:
-        run_demo(args.video, progress=not args.no_progress)
+        if args.balance or args.video:
+            run_demo(args.video, progress=not args.no_progress)
+        else:
+            from teleop_env.tasks import TASKS
+
+            tasks = [t for t in args.tasks.split(",") if t]
+            unknown = [t for t in tasks if t not in TASKS]
+            if unknown or not tasks:
+                raise ValueError(f"--tasks must name some of {sorted(TASKS)}, got {args.tasks!r}")
+            if args.seeds < 1:
+                raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+            run_pilot_demo(tasks, args.seeds, progress=not args.no_progress)
     except ValueError as err:
         print(f"teleop-demo: {err}", file=sys.stderr)
         return 2

@@ -20,7 +20,8 @@ class BarbellLift(Task):
     chest_height = 0.50  # m above the floor: about the robot's chest at nominal height
     start_gap = (0.40, 0.60)  # m, drawn distance from the axle to the bar
 
-    def reset(self, rng: np.random.Generator) -> Start:
+    def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
+        self.check_options(options, ())
         s = self.sim.scene
         x_bar = self.barbell_x + float(rng.uniform(-0.02, 0.02))
         self.bar_start = (x_bar, float(rng.uniform(-0.01, 0.01)), s.low_surface_height + s.plate_radius)

@@ -40,8 +40,9 @@ class Task:
         self.obj_qadr = int(m.jnt_qposadr[m.joint(self.object_name).id])
 
     # --- episode ---------------------------------------------------------------------------
-    def reset(self, rng: np.random.Generator) -> Start:
-        """Draw the episode; returns how the robot starts."""
+    def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
+        """Draw the episode; returns how the robot starts. ``options`` may pin parts of the draw
+        (documented per task); unknown options raise ``ValueError``."""
         raise NotImplementedError
 
     def arrange(self) -> None:
@@ -65,6 +66,14 @@ class Task:
         return self.distance()
 
     # --- helpers ---------------------------------------------------------------------------
+    @staticmethod
+    def check_options(options: dict | None, allowed: tuple[str, ...]) -> dict:
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(allowed))
+        if unknown:
+            raise ValueError(f"unknown reset options {unknown}; this task takes {list(allowed)}")
+        return options
+
     def object_position(self) -> np.ndarray:
         return self.sim.data.xpos[self.obj_id]
 

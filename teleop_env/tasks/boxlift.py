@@ -26,9 +26,11 @@ class BoxLift(Task):
     place_tolerance = (0.04, 0.015)  # m, box centre from the target, along x and z
     back_off = 0.3  # m, hands at least this far from the released box's centre
 
-    def reset(self, rng: np.random.Generator) -> Start:
+    def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
+        """Options: ``up`` (True: low to high, False: high to low)."""
+        options = self.check_options(options, ("up",))
         s = self.sim.scene
-        self.up = bool(rng.integers(2))
+        self.up = bool(options.get("up", rng.integers(2)))
         half = s.box_size / 2
         low = (self.low_x, s.low_surface_height + half)
         high = (self.high_x, s.high_surface_height + half)

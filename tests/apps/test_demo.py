@@ -8,7 +8,7 @@ from teleop_env.apps import demo
 
 
 def test_demo_balances_squats_and_holds_the_box(capsys):
-    logs = demo.run_demo(progress=False)
+    logs = demo.run_demo(progress=False)  # the --balance demo
     out = capsys.readouterr().out
     assert "box held: True" in out
     names = [log.name for log in logs]
@@ -22,3 +22,15 @@ def test_demo_balances_squats_and_holds_the_box(capsys):
 def test_bad_video_path_exits_nonzero(capsys, tmp_path):
     assert demo.main(["--video", str(tmp_path / "demo.avi"), "--no-progress"]) == 2
     assert ".mp4" in capsys.readouterr().err
+
+
+def test_pilot_demo_prints_a_table(capsys):
+    assert demo.main(["--tasks", "Carry", "--seeds", "1", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    for mapping in ("Velocity", "DCM", "Manual"):
+        assert f"Carry        {mapping}" in out
+
+
+def test_bad_task_exits_nonzero(capsys):
+    assert demo.main(["--tasks", "Juggle", "--no-progress"]) == 2
+    assert "Juggle" in capsys.readouterr().err
