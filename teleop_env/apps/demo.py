@@ -134,9 +134,9 @@ def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> dict[
     for task, mapping, seed in tqdm(runs, desc="teleop-demo", unit="episode", disable=not progress):
         env = gym.make(f"teleop/{task}-{mapping}-v0")
         pilot = ScriptedPilot(env, "expert", seed=seed)
-        obs, info = env.reset(seed=seed)
+        obs, _ = env.reset(seed=seed)
         while True:
-            obs, _, term, trunc, _info = env.step(pilot.act(obs))
+            obs, _, term, trunc, _ = env.step(pilot.act(obs))
             if term or trunc:
                 break
         results.setdefault((task, mapping), []).append(env.unwrapped.episode_metrics())
