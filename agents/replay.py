@@ -1,0 +1,71 @@
+"""Pilots and tools that read a recorded LeRobot dataset back.
+
+``ReplayPilot`` plays the actions of one recorded episode: with the same env ID, keyword arguments
+and seed it reproduces the recorded trajectory exactly on the same machine. ``replay_states``
+instead sets the stored MuJoCo states one by one (to re-render or inspect an episode).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from teleop_env.recording import read_sidecar
+
+
+def load_episode(root: str | Path, episode: int = 0, columns: tuple[str, ...] = ("action",)) -> dict:
+    """Columns of one episode as numpy arrays (float64 kept exact), plus its metadata line."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root = Path(root)
+    meta = {line["episode_index"]: line for line in read_sidecar(root)}
+    if episode not in meta:
+        raise ValueError(f"episode {episode} is not in {root} (it has {sorted(meta)})")
+    ds = LeRobotDataset(f"local/{root.name}", root=root, episodes=[episode], video_backend="pyav")
+    hf = ds.hf_dataset.with_format(None)
+    rows = [i for i, e in enumerate(hf["episode_index"]) if e == episode]
+    out: dict[str, Any] = {c: np.array([hf[i][c] for i in rows]) for c in columns}
+    out["meta"] = meta[episode]
+    return out
+
+
+class ReplayPilot:
+    """Plays back the recorded actions of one episode, in order."""
+
+    kind = "replay"
+
+    def __init__(self, root: str | Path, episode: int = 0) -> None:
+        ep = load_episode(root, episode)
+        self.actions = ep["action"].astype(np.float32)
+        self.meta = ep["meta"]
+        self.i = 0
+
+    def reset(self, seed: int | None = None) -> None:
+        self.i = 0
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        if self.i >= len(self.actions):
+            raise IndexError(f"the recorded episode has only {len(self.actions)} actions")
+        a = self.actions[self.i]
+        self.i += 1
+        return a
+
+    def make_env(self) -> tuple[gym.Env, int | None, dict | None]:
+        """The recorded environment, and the seed and reset options to reset it with."""
+        m = self.meta
+        return gym.make(m["env_id"], **m["env_kwargs"]), m["seed"], m.get("reset_options")
+
+
+def replay_states(env: gym.Env, root: str | Path, episode: int = 0) -> Iterator[int]:
+    """Set the recorded MuJoCo state of each frame in turn (yields the frame index)."""
+    states = load_episode(root, episode, columns=("mujoco_state",))["mujoco_state"]
+    u = env.unwrapped
+    for i, state in enumerate(states):
+        mujoco.mj_setState(u.model, u.data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_forward(u.model, u.data)
+        yield i

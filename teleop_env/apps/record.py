@@ -1,0 +1,109 @@
+"""``teleop-record``: record pilot episodes of a teleop environment as a LeRobot dataset.
+
+    teleop-record --env teleop/BoxLift-DCM-v0 --pilot scripted:expert --episodes 20 \\
+        --out datasets/NAME [--video fpv] [--seed 0] [--only-success] [--resume | --force]
+
+Episode k is reset with seed SEED + k (continuing the count when resuming). Interrupting it
+(Ctrl-C) keeps every completed episode: the dataset is finalized on the way out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+
+def make_pilot(spec: str, env, seed: int):
+    """A pilot from ``scripted:expert``, ``scripted:novice`` or ``replay:DATASET`` (episode = seed)."""
+    kind, _, arg = spec.partition(":")
+    if kind == "scripted":
+        from agents.scripted import ScriptedPilot
+
+        return ScriptedPilot(env, arg or "expert", seed=seed), {
+            "kind": "scripted",
+            "profile": arg or "expert",
+        }
+    if kind == "replay":
+        from agents.replay import ReplayPilot
+
+        return ReplayPilot(arg, episode=seed), {"kind": "replay", "dataset": arg, "episode": seed}
+    raise ValueError(f"--pilot must be scripted:PROFILE or replay:DATASET, got {spec!r}")
+
+
+def record(args: argparse.Namespace) -> int:
+    import gymnasium as gym
+
+    import teleop_env
+    from teleop_env.recording import TeleopRecorder, read_sidecar
+
+    if args.env not in teleop_env.ENV_IDS:
+        raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
+    out = Path(args.out)
+    if out.exists() and not (args.resume or args.force):
+        raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
+    if args.force and out.exists():
+        shutil.rmtree(out)
+    kwargs = json.loads(args.kwargs) if args.kwargs else {}
+    env = gym.make(args.env, **kwargs)
+    first = len(read_sidecar(out)) if args.resume and out.exists() else 0
+    recorder = TeleopRecorder(
+        env, out, resume=args.resume and out.exists(), only_success=args.only_success,
+        video=tuple(args.video), env_kwargs=kwargs,
+    )  # fmt: skip
+    saved = 0
+    try:
+        for k in tqdm(range(args.episodes), desc="teleop-record", unit="episode", disable=args.no_progress):
+            seed = args.seed + first + k
+            pilot, recorder.pilot_info = make_pilot(args.pilot, env, seed)
+            obs, _ = recorder.reset(seed=seed)
+            while True:
+                obs, _, terminated, truncated, info = recorder.step(pilot.act(obs))
+                if terminated or truncated:
+                    break
+            saved += bool(info["is_success"]) or not args.only_success
+    except KeyboardInterrupt:
+        print("teleop-record: interrupted; keeping the completed episodes", file=sys.stderr)
+        return 130
+    finally:
+        recorder.close()
+        print(f"teleop-record: {out}: {saved} new episode(s), {recorder.dataset.num_episodes} in all")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="teleop-record", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--env", required=True, help="environment ID, e.g. teleop/BoxLift-DCM-v0")
+    p.add_argument(
+        "--pilot", default="scripted:expert", help="scripted:expert|scripted:novice|replay:DATASET"
+    )
+    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--out", required=True, help="dataset folder")
+    p.add_argument(
+        "--video", action="append", default=[], choices=("fpv", "tracking"), help="record a camera"
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--only-success", action="store_true", help="keep successful episodes only")
+    p.add_argument("--kwargs", help="JSON of environment keyword arguments")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--resume", action="store_true", help="append to an existing dataset")
+    group.add_argument("--force", action="store_true", help="replace an existing dataset")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        return record(args)
+    except (ValueError, TypeError, json.JSONDecodeError) as err:
+        print(f"teleop-record: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,263 @@
+"""Record teleop sessions as LeRobot v3 datasets, through LeRobot's own ``LeRobotDataset``.
+
+:class:`TeleopRecorder` wraps any ``teleop/*`` environment. Every step becomes one frame at the
+pilot rate: what the pilot saw (``observation.state``) and did (``action``), where the object and
+target are, the robot's state, the haptic force, the robot command the mapping produced, the
+reward, and the full MuJoCo state for exact replay. Each saved episode also gets a line in
+``meta/teleop_episodes.jsonl`` (env ID and keyword arguments, seed, pilot, metrics, versions).
+``close()`` (or leaving the ``with`` block) finalizes the dataset; call it in a ``finally``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from dataclasses import astuple, fields
+from importlib.metadata import version
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from teleop_env.robot.controller import JOINTS, RobotCommand
+
+SIDECAR = "meta/teleop_episodes.jsonl"
+ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
+COMMAND = tuple(f.name for f in fields(RobotCommand))
+"""The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
+ENVIRONMENT_STATE = (
+    "obj_x",
+    "obj_y",
+    "obj_z",
+    "obj_qw",
+    "obj_qx",
+    "obj_qy",
+    "obj_qz",
+    "target_dx",
+    "target_dz",
+)
+CAMERAS = ("fpv", "tracking")
+
+
+def _feature(names: tuple[str, ...] | list[str], dtype: str = "float32") -> dict[str, Any]:
+    return {"dtype": dtype, "shape": (len(names),), "names": list(names)}
+
+
+def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128)) -> dict:
+    """The dataset's features for an environment, declared once from its field names."""
+    u = env.unwrapped
+    n_state = mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    feats = {
+        "observation.state": _feature(u.observation_names),
+        "action": _feature(u.action_names),
+        "observation.environment_state": _feature(ENVIRONMENT_STATE),
+        "observation.robot_joints": _feature([f"{j}_pos" for j in JOINTS] + [f"{j}_vel" for j in JOINTS]),
+        "observation.robot_body": _feature(ROBOT_BODY),
+        "observation.F_hmi": _feature(("F_hmi",)),
+        "robot_command": _feature(COMMAND),
+        "mujoco_state": {"dtype": "float64", "shape": (n_state,), "names": None},
+        "next.reward": {"dtype": "float32", "shape": (1,), "names": None},
+        "next.done": {"dtype": "bool", "shape": (1,), "names": None},
+        "next.success": {"dtype": "bool", "shape": (1,), "names": None},
+    }
+    for cam in video:
+        if cam not in CAMERAS:
+            raise ValueError(f"video camera must be one of {CAMERAS}, got {cam!r}")
+        feats[f"observation.images.{cam}"] = {
+            "dtype": "video",
+            "shape": (*video_size, 3),
+            "names": ["height", "width", "channels"],
+        }
+    return feats
+
+
+def git_commit() -> str | None:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=Path(__file__).parent,
+        )
+        return out.stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
+def versions() -> dict[str, str]:
+    import teleop_env
+
+    return {
+        "teleop_env": teleop_env.__version__,
+        **{pkg: version(pkg) for pkg in ("mujoco", "gymnasium", "lerobot")},
+    }
+
+
+def dataset_is_finalized(root: Path) -> bool:
+    """A LeRobot v3 dataset is complete once its episode index has been written by finalize()."""
+    return any((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
+
+
+class TeleopRecorder(gym.Wrapper):
+    """Logs every step of every episode of a teleop environment to a LeRobot dataset.
+
+    ``resume=True`` appends to the dataset at ``root`` (LeRobot's ``resume``), else ``root`` must
+    not exist. ``only_success`` drops episodes that did not succeed. ``video`` names cameras to
+    record (``"fpv"``, ``"tracking"``) at ``video_size`` (height, width). ``pilot`` and
+    ``env_kwargs`` are written to the per-episode metadata.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        root: str | Path,
+        *,
+        repo_id: str | None = None,
+        resume: bool = False,
+        only_success: bool = False,
+        video: tuple[str, ...] = (),
+        video_size: tuple[int, int] = (96, 128),
+        pilot: dict[str, Any] | None = None,
+        env_kwargs: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(env)
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+        u = env.unwrapped
+        self.root = Path(root)
+        self.repo_id = repo_id or f"local/{self.root.name}"
+        self.only_success = only_success
+        self.video = tuple(video)
+        self.pilot_info = pilot or {}
+        self.env_kwargs = env_kwargs or {}
+        self.env_id = env.spec.id if env.spec is not None else f"teleop/{u.task_name}-{u.mapping_name}-v0"
+        self.task_text = f"{u.task_name} with the {u.mapping_name} mapping"
+        self._features = features(env, self.video, video_size)
+        if resume:
+            if not dataset_is_finalized(self.root):
+                raise ValueError(
+                    f"cannot resume {self.root}: it was never finalized (the recorder was killed). "
+                    "LeRobot writes the episode index and closes its data files only in finalize(), "
+                    "so none of its frames can be read back; only the per-episode metadata in "
+                    f"{SIDECAR} survives. Record it again with --force."
+                )
+            self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
+        else:
+            if self.root.exists():
+                raise ValueError(f"dataset folder {self.root} already exists")
+            fps = round(1.0 / u.dt)
+            self.dataset = LeRobotDataset.create(
+                self.repo_id, fps=fps, features=self._features, root=self.root, robot_type="satyrr",
+                use_videos=bool(self.video),
+            )  # fmt: skip
+        self._renderers = {cam: mujoco.Renderer(u.model, *video_size) for cam in self.video}
+        self._state = np.empty(mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+        self._obs: np.ndarray | None = None
+        self._frames = 0
+        self._seed: int | None = None
+        self._closed = False
+
+    # --- Gymnasium -----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if self._frames:  # an episode left unfinished: drop it rather than save half of it
+            self.dataset.clear_episode_buffer()
+            self._frames = 0
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._obs, self._seed, self._options = obs, seed, options
+        return obs, info
+
+    def step(self, action):
+        if self._obs is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        frame = self._frame(self._obs, np.asarray(action, dtype=np.float32))
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        done = bool(terminated or truncated)
+        frame["next.reward"] = np.array([reward], dtype=np.float32)
+        frame["next.done"] = np.array([done])
+        frame["next.success"] = np.array([bool(info["is_success"])])
+        self.dataset.add_frame(frame)
+        self._frames += 1
+        self._obs = obs
+        if done:
+            self._end_episode(info)
+        return obs, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            if self._frames:
+                self.dataset.clear_episode_buffer()
+            self.dataset.finalize()
+        finally:
+            for r in self._renderers.values():
+                r.close()
+            self.env.close()
+
+    def __enter__(self) -> TeleopRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- internals -------------------------------------------------------------------------------
+    def _frame(self, obs: np.ndarray, action: np.ndarray) -> dict[str, Any]:
+        u = self.env.unwrapped
+        sim, task = u.sim, u.task
+        d, m = sim.data, sim.model
+        ctl = sim.controller
+        s = ctl.state
+        obj = d.xpos[task.obj_id]
+        quat = d.xquat[task.obj_id]
+        tdx, tdz = task.target_vector()
+        mujoco.mj_getState(m, d, self._state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        joints = [d.sensordata[a] for a in ctl.sensors.pos] + [d.sensordata[a] for a in ctl.sensors.vel]
+        frame = {
+            "observation.state": np.asarray(obs, dtype=np.float32),
+            "action": action,
+            "observation.environment_state": np.array([*obj, *quat, tdx, tdz], dtype=np.float32),
+            "observation.robot_joints": np.array(joints, dtype=np.float32),
+            "observation.robot_body": np.array([getattr(s, k) for k in ROBOT_BODY], dtype=np.float32),
+            "observation.F_hmi": np.array([u._F], dtype=np.float32),
+            "robot_command": np.array(astuple(sim.command), dtype=np.float32),
+            "mujoco_state": self._state.copy(),
+            "task": self.task_text,
+        }
+        for cam, renderer in self._renderers.items():
+            renderer.update_scene(d, camera=cam)
+            frame[f"observation.images.{cam}"] = renderer.render()
+        return frame
+
+    def _end_episode(self, info: dict[str, Any]) -> None:
+        metrics = info.get("episode_metrics") or self.env.unwrapped.episode_metrics()
+        self._frames = 0
+        if self.only_success and not metrics["success"]:
+            self.dataset.clear_episode_buffer()
+            return
+        index = self.dataset.num_episodes
+        self.dataset.save_episode()
+        line = {
+            "episode_index": index,
+            "env_id": self.env_id,
+            "env_kwargs": self.env_kwargs,
+            "seed": self._seed,
+            "reset_options": self._options,
+            "pilot": self.pilot_info,
+            "episode_metrics": {k: (None if not np.isfinite(v) else v) for k, v in metrics.items()},
+            "versions": versions(),
+            "git_commit": git_commit(),
+        }
+        with open(self.root / SIDECAR, "a") as f:
+            f.write(json.dumps(line) + "\n")
+
+
+def read_sidecar(root: str | Path) -> list[dict[str, Any]]:
+    """The per-episode metadata lines of a recorded dataset."""
+    path = Path(root) / SIDECAR
+    if not path.exists():
+        raise ValueError(f"{root} has no {SIDECAR}: not a teleop dataset")
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
