@@ -91,13 +91,11 @@ def test_state_replay_sets_the_recorded_states(recorded):
     env = gym.make("teleop/Carry-Manual-v0")
     env.reset(seed=0)
     states = load_episode(root, 0, columns=("mujoco_state",))["mujoco_state"]
-    last = None
-    for last in replay_states(env, root, 0):
-        pass
+    frames = list(replay_states(env, root, 0))
     u = env.unwrapped
     now = np.empty(states.shape[1])
     mujoco.mj_getState(u.model, u.data, now, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-    assert last == len(states) - 1 and np.array_equal(now, states[-1])
+    assert frames[-1] == len(states) - 1 and np.array_equal(now, states[-1])
 
 
 def test_refuses_an_existing_folder(recorded):
@@ -148,7 +146,7 @@ def test_sigkill_then_resume_says_what_is_wrong(tmp_path):
             str(out),
             "--resume",
             "--no-progress",
-        ],  # fmt: skip
+        ],
         cwd=REPO,
         capture_output=True,
         text=True,
