@@ -1,0 +1,101 @@
+"""The teleop environments in LeRobot's own tools (``lerobot-eval``, ``lerobot-train``).
+
+Load this module with ``--env.discover_packages_path=teleop_env.lerobot_plugin`` and pick an ID with
+``--env.type=teleop --env.task=<Task>-<Mapping>-v0``. It registers ``teleop_lerobot/<ID>``: the
+same environments with the dict observation LeRobot expects (``agent_pos`` -> observation.state,
+``environment_state`` -> observation.environment_state, the features of our datasets), and
+``is_success`` in ``info``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.envs.configs import EnvConfig
+from lerobot.utils.constants import ACTION, OBS_ENV_STATE, OBS_STATE
+
+import teleop_env
+from teleop_env.recording import ENVIRONMENT_STATE
+
+NAMESPACE = "teleop_lerobot"
+
+
+class LeRobotObservation(gym.ObservationWrapper):
+    """Dict observation: ``agent_pos`` (the pilot's observation), ``environment_state`` (object
+    pose and target vector, as in our datasets)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        n = env.observation_space.shape[0]
+        self.observation_space = gym.spaces.Dict(
+            {
+                "agent_pos": gym.spaces.Box(-np.inf, np.inf, (n,), np.float32),
+                "environment_state": gym.spaces.Box(-np.inf, np.inf, (len(ENVIRONMENT_STATE),), np.float32),
+            }
+        )
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        # LeRobot's rollout passes its own bookkeeping options; the task takes only its own.
+        ours = {k: v for k, v in (options or {}).items() if not k.startswith("lerobot_")}
+        return super().reset(seed=seed, options=ours or None)
+
+    def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
+        u = self.env.unwrapped
+        obj_id = u.task.obj_id
+        tdx, tdz = u.task.target_vector()
+        env_state = np.array([*u.data.xpos[obj_id], *u.data.xquat[obj_id], tdx, tdz], dtype=np.float32)
+        return {"agent_pos": np.asarray(observation, dtype=np.float32), "environment_state": env_state}
+
+
+def make(env_id: str, **kwargs) -> gym.Env:
+    return LeRobotObservation(gym.make(env_id, **kwargs).unwrapped)
+
+
+for _id in teleop_env.ENV_IDS:
+    _name = _id.split("/", 1)[1]
+    if f"{NAMESPACE}/{_name}" not in gym.registry:
+        gym.register(
+            id=f"{NAMESPACE}/{_name}",
+            entry_point="teleop_env.lerobot_plugin:make",
+            kwargs={"env_id": _id},
+            max_episode_steps=gym.spec(_id).max_episode_steps,
+        )
+
+
+@EnvConfig.register_subclass("teleop")
+@dataclass
+class TeleopEnvConfig(EnvConfig):
+    """``--env.type=teleop --env.task=Carry-DCM-v0``."""
+
+    task: str | None = "Carry-DCM-v0"
+    fps: int = 50
+    episode_length: int | None = None  # pilot steps; None: the registration's limit
+    features: dict[str, PolicyFeature] = field(
+        default_factory=lambda: {
+            ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(7,)),
+            "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(20,)),
+            "environment_state": PolicyFeature(type=FeatureType.ENV, shape=(len(ENVIRONMENT_STATE),)),
+        }
+    )
+    features_map: dict[str, str] = field(
+        default_factory=lambda: {
+            ACTION: ACTION,
+            "agent_pos": OBS_STATE,
+            "environment_state": OBS_ENV_STATE,
+        }
+    )
+
+    @property
+    def package_name(self) -> str:
+        return "teleop_env.lerobot_plugin"
+
+    @property
+    def gym_id(self) -> str:
+        return f"{NAMESPACE}/{self.task}"
+
+    @property
+    def gym_kwargs(self) -> dict:
+        return {} if self.episode_length is None else {"max_episode_steps": self.episode_length}
