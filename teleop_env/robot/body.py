@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 from teleop_env.params import RobotParams
 
@@ -25,14 +26,14 @@ class BodyModel:
 
     p: RobotParams
 
-    # --- leg joint <-> CoM height ------------------------------------------------------------
-    @property
+    # --- leg joint <-> CoM height (cached: the controller calls these at 1 kHz) ------------------
+    @cached_property
     def _arm_ref_moment(self) -> float:
         """Sum of m z of both arms in the reference pose, relative to the shoulder, kg m."""
         p = self.p
         return -2 * (p.m_upper_arm * p.L_1 / 2 + p.m_forearm * (p.L_1 + p.L_2 / 2))
 
-    @property
+    @cached_property
     def shoulder_offset(self) -> float:
         """Height of the shoulders above the torso's CoM (d_s), m.
 
@@ -42,22 +43,23 @@ class BodyModel:
         q_nom = (p.m_body * p.h_R_nom - 2 * p.m_arm * p.L_b_nom - self._arm_ref_moment) / p.m_torso
         return p.L_b_nom - q_nom
 
-    def h_of_q(self, q_leg: float) -> float:
-        """CoM height h_R (m) for the leg joint value q_leg (torso CoM above the axle, m)."""
-        p = self.p
-        upper = p.m_torso + 2 * p.m_arm
-        return (upper * q_leg + 2 * p.m_arm * self.shoulder_offset + self._arm_ref_moment) / p.m_body
-
-    def q_of_h(self, h_R: float) -> float:
-        """Inverse of :meth:`h_of_q`."""
-        p = self.p
-        upper = p.m_torso + 2 * p.m_arm
-        return (p.m_body * h_R - 2 * p.m_arm * self.shoulder_offset - self._arm_ref_moment) / upper
-
-    @property
+    @cached_property
     def dh_dq(self) -> float:
         """d h_R / d q_leg: the fraction of the body that rides on the leg."""
         return (self.p.m_torso + 2 * self.p.m_arm) / self.p.m_body
+
+    @cached_property
+    def _h_at_q0(self) -> float:
+        p = self.p
+        return (2 * p.m_arm * self.shoulder_offset + self._arm_ref_moment) / p.m_body
+
+    def h_of_q(self, q_leg: float) -> float:
+        """CoM height h_R (m) for the leg joint value q_leg (torso CoM above the axle, m)."""
+        return self._h_at_q0 + self.dh_dq * q_leg
+
+    def q_of_h(self, h_R: float) -> float:
+        """Inverse of :meth:`h_of_q`."""
+        return (h_R - self._h_at_q0) / self.dh_dq
 
     def L_b(self, h_R: float) -> float:
         """Axle to shoulder (the paper's L_b), m."""

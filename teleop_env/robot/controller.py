@@ -129,6 +129,9 @@ class WholeBodyController:
         self.dt = float(model.opt.timestep)
         self.state = RobotState()
         self.ctrl = [0.0] * len(JOINTS)
+        # Derived constants as plain floats: the loop runs at 1 kHz.
+        self._m_on_legs = robot.m_torso + 2 * robot.m_arm
+        self._F_leg_max = robot.leg_force_limit
         self.reset()
 
     def reset(self, h_R: float | None = None) -> None:
@@ -186,7 +189,7 @@ class WholeBodyController:
         q_leg = body.q_of_h(s.h_R)
         q_dot = s.h_R_dot / body.dh_dq
         held = m_est if cmd.grip > 0.5 else 0.0
-        m_up = p.m_torso + 2 * p.m_arm + held
+        m_up = self._m_on_legs + held
         q_ref_dot = h_step / dt / body.dh_dq
         F_dyn = c.leg_kp * (body.q_of_h(self.h_ref) - q_leg) + c.leg_kd * (q_ref_dot - q_dot)
         F_leg = m_up * G * math.cos(s.theta_R) + F_dyn
@@ -210,7 +213,8 @@ class WholeBodyController:
         ctrl = self.ctrl
         ctrl[0] = min(max(tl, -lim), lim)
         ctrl[1] = min(max(tr, -lim), lim)
-        ctrl[2] = min(max(F_leg, -p.leg_force_limit), p.leg_force_limit)
+        F_max = self._F_leg_max
+        ctrl[2] = min(max(F_leg, -F_max), F_max)
 
         # Arms: joint PD with gravity compensation of the links and half the held object each.
         lo1, hi1 = p.phi_1_range

@@ -27,6 +27,8 @@ class PayloadSetpoint:
     def __init__(self, robot: RobotParams) -> None:
         self.p = robot
         self.body = BodyModel(robot)
+        self.m_torso = robot.m_torso  # the masses, as plain floats for the 1 kHz loop
+        self.m_upper2, self.m_fore2 = 2 * robot.m_upper_arm, 2 * robot.m_forearm
 
     def __call__(
         self,
@@ -42,7 +44,7 @@ class PayloadSetpoint:
         """(theta*, theta*_dot) in rad and rad/s; both arms at (phi_1, phi_2), object at the hands."""
         if not m_obj >= 0.0:  # also catches NaN
             raise ValueError(f"m_obj must be a non-negative mass in kg, got {m_obj!r}")
-        p, body = self.p, self.body
+        p, body, mt, mu, mf = self.p, self.body, self.m_torso, self.m_upper2, self.m_fore2
         q = body.q_of_h(h_R)
         q_dot = h_R_dot / body.dh_dq
         zs = q + body.shoulder_offset
@@ -52,16 +54,16 @@ class PayloadSetpoint:
         L1, L2 = p.L_1, p.L_2
         # (mass, x, z, x_dot, z_dot) of each point; arm terms count both arms.
         points = (
-            (p.m_torso, 0.0, q, 0.0, q_dot),
+            (mt, 0.0, q, 0.0, q_dot),
             (
-                2 * p.m_upper_arm,
+                mu,
                 L1 / 2 * s1,
                 zs + L1 / 2 * c1,
                 L1 / 2 * c1 * phi_1_dot,
                 q_dot - L1 / 2 * s1 * phi_1_dot,
             ),
             (
-                2 * p.m_forearm,
+                mf,
                 L1 * s1 + L2 / 2 * s12,
                 zs + L1 * c1 + L2 / 2 * c12,
                 L1 * c1 * phi_1_dot + L2 / 2 * c12 * w12,
