@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from teleop_env.apps import demo
 
@@ -34,3 +35,21 @@ def test_pilot_demo_prints_a_table(capsys):
 def test_bad_task_exits_nonzero(capsys):
     assert demo.main(["--tasks", "Juggle", "--no-progress"]) == 2
     assert "Juggle" in capsys.readouterr().err
+
+
+def test_bench_writes_its_report(tmp_path, capsys):
+    import json
+
+    from teleop_env.apps import bench
+
+    out = tmp_path / "bench.json"
+    assert bench.main(["--steps", "10", "--repeats", "1", "--out", str(out), "--no-progress"]) == 0
+    report = json.loads(out.read_text())
+    for mapping in ("Velocity", "DCM", "Manual"):
+        r = report["mappings"][mapping]
+        assert r["ratio"] == pytest.approx(r["env_us_per_physics_step"] / r["raw_mj_step_us"])
+        assert r["real_time_factor"] > 0
+    assert set(report["vector_pilot_steps_per_s"]) == {"1", "2"}
+    assert set(report["recording"]) == {"state_only", "fpv_96x128"}
+    assert report["render_fps_320x240"] > 0
+    assert bench.main(["--steps", "1"]) == 2

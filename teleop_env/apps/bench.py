@@ -1,0 +1,176 @@
+"""``teleop-bench``: how fast the simulator runs, measured in one run, written as a JSON report.
+
+For each mapping (on Carry, held in place so that episodes do not end):
+(a) raw MuJoCo stepping of the same scene model with constant controls, (b) the full environment
+(pilot body, mapping, controller, haptics, task) driven by the scripted pilot, without rendering:
+microseconds per physics step of both, their ratio, pilot steps per second, real-time factor.
+Then (c) vector-environment throughput with 1 and 2 worker processes, (d) the recording overhead,
+state only and with a 96x128 first-person video, (e) render frames per second. Timings on shared
+machines are noisy: each figure is the median of ``--repeats`` runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+HOLD = {"hold_in_place": True, "hold_for": 1e9}
+
+
+def _env(mapping: str, **kwargs):
+    import gymnasium as gym
+
+    import teleop_env  # noqa: F401  (registers the IDs)
+
+    return gym.make(f"teleop/Carry-{mapping}-v0", max_episode_steps=10**9, **kwargs)
+
+
+def _drive(env, steps: int, seed: int = 0) -> float:
+    """Seconds per pilot step of ``env`` under the scripted pilot (after a short warm-up)."""
+    from agents.scripted import ScriptedPilot
+
+    pilot = ScriptedPilot(env, seed=seed)
+    obs, _ = env.reset(seed=seed, options=HOLD)
+    for _ in range(10):
+        obs, *_ = env.step(pilot.act(obs))
+    t = time.perf_counter()
+    for _ in range(steps):
+        obs, *_ = env.step(pilot.act(obs))
+    return (time.perf_counter() - t) / steps
+
+
+def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
+    import mujoco
+
+    env = _env(mapping)
+    u = env.unwrapped
+    raw, full = [], []
+    for _ in range(repeats):
+        full.append(_drive(env, steps) / u.n_substeps)
+        d = mujoco.MjData(u.model)
+        d.qpos[:], d.qvel[:], d.ctrl[:] = u.data.qpos, u.data.qvel, u.data.ctrl
+        n = steps * u.n_substeps
+        t = time.perf_counter()
+        for _ in range(n):
+            mujoco.mj_step(u.model, d)
+        raw.append((time.perf_counter() - t) / n)
+    raw_us, full_us = 1e6 * statistics.median(raw), 1e6 * statistics.median(full)
+    env.close()
+    return {
+        "raw_mj_step_us": raw_us,
+        "env_us_per_physics_step": full_us,
+        "ratio": full_us / raw_us,
+        "pilot_steps_per_s": 1e6 / (full_us * u.n_substeps),
+        "real_time_factor": u.model.opt.timestep * 1e6 / full_us,
+    }
+
+
+def bench_vector(workers: int, steps: int) -> float:
+    """Pilot steps per second of a vector environment of ``workers`` Carry-DCM copies."""
+    import gymnasium as gym
+
+    fns = [lambda: _env("DCM") for _ in range(workers)]
+    vec = gym.vector.SyncVectorEnv(fns) if workers == 1 else gym.vector.AsyncVectorEnv(fns)
+    vec.reset(seed=0, options=HOLD)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-0.05, 0.05, (steps, workers, 7)).astype(np.float32)
+    t = time.perf_counter()
+    for a in actions:
+        vec.step(a)
+    rate = steps * workers / (time.perf_counter() - t)
+    vec.close()
+    return rate
+
+
+def bench_recording(steps: int, repeats: int) -> dict:
+    from teleop_env.recording import TeleopRecorder
+
+    out = {}
+    for name, video in (("state_only", ()), ("fpv_96x128", ("fpv",))):
+        plain, recorded = [], []
+        for _ in range(repeats):
+            plain.append(_drive(_env("DCM"), steps))
+            tmp = Path(tempfile.mkdtemp())
+            rec = TeleopRecorder(_env("DCM"), tmp / "ds", video=video)
+            try:
+                recorded.append(_drive(rec, steps))
+            finally:
+                rec.close()
+                shutil.rmtree(tmp, ignore_errors=True)
+        p, r = statistics.median(plain), statistics.median(recorded)
+        out[name] = {"plain_ms": 1e3 * p, "recorded_ms": 1e3 * r, "overhead_pct": 100 * (r / p - 1)}
+    return out
+
+
+def bench_render(frames: int) -> float:
+    env = _env("DCM", render_mode="rgb_array", width=320, height=240)
+    env.reset(seed=0, options=HOLD)
+    env.render()
+    t = time.perf_counter()
+    for _ in range(frames):
+        env.render()
+    fps = frames / (time.perf_counter() - t)
+    env.close()
+    return fps
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="teleop-bench", description=__doc__)
+    parser.add_argument("--steps", type=int, default=200, help="pilot steps per measurement")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per figure (the median is kept)")
+    parser.add_argument("--out", default="bench.json", help="JSON report (default: %(default)s)")
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    if args.steps < 10 or args.repeats < 1:
+        print("teleop-bench: --steps must be >= 10 and --repeats >= 1", file=sys.stderr)
+        return 2
+    from teleop_env.mappings import MAPPINGS
+
+    jobs = [*MAPPINGS, "vector", "recording", "render"]
+    report: dict = {
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor(),
+            "python": sys.version.split()[0],
+        },
+        "mappings": {},
+    }
+    for job in tqdm(jobs, desc="teleop-bench", disable=args.no_progress):
+        if job in MAPPINGS:
+            report["mappings"][job] = bench_mapping(job, args.steps, args.repeats)
+        elif job == "vector":
+            report["vector_pilot_steps_per_s"] = {str(w): bench_vector(w, args.steps) for w in (1, 2)}
+        elif job == "recording":
+            report["recording"] = bench_recording(args.steps, args.repeats)
+        else:
+            report["render_fps_320x240"] = bench_render(20)
+    for name, r in report["mappings"].items():
+        raw, env_us = r["raw_mj_step_us"], r["env_us_per_physics_step"]
+        rate, rtf = r["pilot_steps_per_s"], r["real_time_factor"]
+        print(
+            f"{name:<9} raw mj_step {raw:6.1f} us   env {env_us:6.1f} us/step   ratio {r['ratio']:4.2f}"
+            f"   {rate:6.0f} pilot steps/s   RTF {rtf:5.1f}"
+        )
+    v = report["vector_pilot_steps_per_s"]
+    print(f"vector env: {v['1']:.0f} pilot steps/s with 1 worker, {v['2']:.0f} with 2")
+    for name, r in report["recording"].items():
+        plain, recorded, pct = r["plain_ms"], r["recorded_ms"], r["overhead_pct"]
+        print(f"recording {name}: {plain:.2f} -> {recorded:.2f} ms per step ({pct:+.1f} %)")
+    print(f"render: {report['render_fps_320x240']:.1f} frames/s at 320x240")
+    Path(args.out).write_text(json.dumps(report, indent=2))
+    print(f"report: {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
