@@ -43,6 +43,7 @@ class PilotProfile:
 BODY_FIELDS = ("theta_H", "theta_H_dot", "h_H", "p_H", "lean_at_limit")
 """What the pilot senses of their own body, through the postural channel."""
 
+HYBRID_DCM_BEYOND = 0.15  # m: a Hybrid pilot switches to DCM to travel further than this
 RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
 ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
 ARM_LEVER = 0.3  # m
@@ -93,6 +94,7 @@ class ScriptedPilot:
         self.n_body = min(n, max(0, round(self.profile.postural_delay / self.dt)))
         self.seen: deque[np.ndarray] = deque(maxlen=n + 1)
         self.F_slow = None
+        self.use_dcm = False  # Hybrid: whether the pilot holds the right trigger (DCM)
         self.dz_seen: deque[float] = deque(maxlen=max(2, round(0.3 / self.dt)))
         self.phase = "start"
         self.t = 0.0
@@ -116,6 +118,7 @@ class ScriptedPilot:
         self.F_slow += self.dt / self.profile.force_tau * (o["F_hmi"] - self.F_slow)
         plan = self.plan(o)
         p_H = self.balance(o, plan["theta_tgt"])
+        plan.setdefault("trigger_right", 1.0 if self.mode == "DCM" and self.mapping == "Hybrid" else 0.0)
         phys = np.array(
             [
                 p_H,
@@ -141,13 +144,25 @@ class ScriptedPilot:
             lean + self.F_slow / (self.m_H * G) + k_p * (lean - theta_tgt) + k_d * o["theta_H_dot"] / omega
         )
 
+    @property
+    def mode(self) -> str:
+        """The mapping that drives the robot now: in Hybrid, the one the pilot has selected
+        (Velocity to grasp, release and position, DCM to travel), as the paper's pilots did."""
+        if self.mapping != "Hybrid":
+            return self.mapping
+        return "DCM" if self.use_dcm else "Velocity"
+
     def locomotion(self, o: dict[str, float], dx: float) -> float:
         """Lean target to travel dx metres and stop there, by the mapping's strategy."""
         g = self.profile.gain
-        if self.mapping == "Velocity":
+        if self.mapping == "Hybrid":
+            self.use_dcm = abs(dx) > HYBRID_DCM_BEYOND and o["grasped"] > 0.5
+            if o["dcm_active"] < 0.5:  # until the switch has happened, drive as in Velocity
+                return float(np.clip(0.5 * g * dx, -0.2, 0.4)) / self.k_v
+        if self.mode == "Velocity":
             v_des = float(np.clip(0.5 * g * dx, -0.2, 0.4))
             return v_des / self.k_v
-        if self.mapping == "Manual":
+        if self.mode == "Manual":
             # Lean back against most of the felt push, and let the robot's motion say the rest:
             # the force overstates the lean the robot needs, since the pilot cannot tell the
             # payload's part of it from the DCM error's.

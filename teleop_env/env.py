@@ -391,7 +391,7 @@ class TeleopEnv(gym.Env):
                 tdz,
                 float(self._grasped),
                 ctl.alpha,
-                float(self.mapping_name != "Velocity"),
+                self.mapping.dcm_weight,
             ],
             dtype=np.float32,
         )

@@ -60,7 +60,7 @@ OBSERVATION_FIELDS: tuple[Field, ...] = (
     Field("obj_target_dz", "m", -INF, INF, "target minus object (Carry: target minus robot height), up"),
     Field("grasped", "-", 0.0, 1.0, "1 while both pads squeeze the object"),
     Field("compensation", "-", 0.0, 1.0, "payload compensation level, ramps 0..1"),
-    Field("dcm_active", "-", 0.0, 1.0, "1 while the DCM law drives locomotion"),
+    Field("dcm_active", "-", 0.0, 1.0, "how much the DCM law drives locomotion (Hybrid: 0..1)"),
 )
 
 

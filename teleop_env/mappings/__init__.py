@@ -2,9 +2,12 @@
 
 from teleop_env.mappings.base import Mapping
 from teleop_env.mappings.dcm import DCMMapping
+from teleop_env.mappings.hybrid import HybridMapping
 from teleop_env.mappings.manual import ManualMapping
 from teleop_env.mappings.velocity import VelocityMapping
 
-MAPPINGS: dict[str, type[Mapping]] = {m.name: m for m in (VelocityMapping, DCMMapping, ManualMapping)}
+MAPPINGS: dict[str, type[Mapping]] = {
+    m.name: m for m in (VelocityMapping, DCMMapping, ManualMapping, HybridMapping)
+}
 
-__all__ = ["MAPPINGS", "DCMMapping", "ManualMapping", "Mapping", "VelocityMapping"]
+__all__ = ["MAPPINGS", "DCMMapping", "HybridMapping", "ManualMapping", "Mapping", "VelocityMapping"]

@@ -27,6 +27,8 @@ class Mapping:
         lo2, hi2 = robot.phi_2_range
         self._arm_limits = (lo1, hi1, lo2, hi2)
 
+    dcm_weight = 0.0  # how much the DCM law drives locomotion now, 0..1 (observed by the pilot)
+
     def reset(self, state: RobotState) -> None:
         """Start from the robot's current state (also called for a bumpless switch)."""
 

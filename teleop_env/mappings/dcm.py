@@ -21,13 +21,14 @@ from teleop_env.robot.controller import RobotCommand, RobotState, WholeBodyContr
 class DCMMapping(Mapping):
     name = "DCM"
     payload_in_setpoint = True  # theta* balances the payload (False: the Manual mapping)
+    dcm_weight = 1.0
 
     def locomotion(self, body: PilotBody, state: RobotState, cmd: RobotCommand) -> None:
         omega_R = self.omega(state.h_R)
         cmd.theta_ref = body.theta_H
         cmd.theta_dot_ref = omega_R / body.omega_H * body.theta_H_dot
         cmd.F_ff = self.gamma_R * (self.p.F_ff_star + body.p_H / body.h_H)
-        cmd.track_position = False
+        cmd.position_gain = 0.0
         cmd.payload_in_setpoint = self.payload_in_setpoint
         cmd.x_des, cmd.x_dot_des = state.x_R, state.x_R_dot  # unused; keeps a switch bumpless
 

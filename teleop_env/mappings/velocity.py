@@ -23,7 +23,7 @@ class VelocityMapping(Mapping):
         self.x += self.v * self.dt
         cmd.x_des, cmd.x_dot_des = self.x, self.v
         cmd.theta_ref = cmd.theta_dot_ref = cmd.F_ff = 0.0
-        cmd.track_position = True
+        cmd.position_gain = 1.0
         cmd.payload_in_setpoint = True
 
     def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:

@@ -47,7 +47,7 @@ class RobotCommand:
     theta_ref: float = 0.0  # rad, pitch on top of theta* (the pilot's lean in the DCM mapping)
     theta_dot_ref: float = 0.0  # rad/s
     F_ff: float = 0.0  # N, feed-forward cart force (Eq. 12)
-    track_position: bool = True  # False releases the wheel position and velocity gains (DCM)
+    position_gain: float = 1.0  # weight of the wheel position and velocity gains: 0 releases them (DCM)
     h_des: float = 0.40  # m, CoM height reference (Eq. 4)
     yaw_des: float = 0.0  # rad, heading reference
     phi_1: float = ARM_REST[0]  # rad, shoulder pitch of both arms
@@ -199,8 +199,8 @@ class WholeBodyController:
         e_theta = s.theta_R - (self.theta_star + cmd.theta_ref)
         e_theta_dot = s.theta_R_dot - (self.theta_star_dot + cmd.theta_dot_ref)
         u = -K[1] * e_theta - K[3] * e_theta_dot + cmd.F_ff + k_fl * F_dyn * math.sin(s.theta_R)
-        if cmd.track_position:
-            u -= K[0] * (s.x_R - cmd.x_des) + K[2] * (s.x_R_dot - cmd.x_dot_des)
+        if cmd.position_gain > 0.0:
+            u -= cmd.position_gain * (K[0] * (s.x_R - cmd.x_des) + K[2] * (s.x_R_dot - cmd.x_dot_des))
         self.u = u
 
         # Wheels: common torque r_w u, yaw PD as a differential torque (right wheel is -y).

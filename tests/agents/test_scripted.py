@@ -12,7 +12,7 @@ import pytest
 from agents.scripted import ScriptedPilot
 from teleop_env.params import G
 
-MAPPINGS = ("Velocity", "DCM", "Manual")
+MAPPINGS = ("Velocity", "DCM", "Manual", "Hybrid")
 SEEDS = range(10)
 
 
@@ -89,8 +89,9 @@ def test_manual_hold_pushes_the_pilot_with_about_200_N_and_dcm_does_not():
     assert max(abs(i["theta_H"]) for i in dcm) < math.radians(3)
 
 
-def _steady_lean(env_id: str, theta_target: float, seconds: float) -> list[dict]:
-    """A pilot that holds a lean with a (non-delayed) centre-of-pressure reflex."""
+def _steady_lean(env_id: str, theta_target: float, seconds: float, switch_at: float | None = None):
+    """A pilot that holds a lean with a (non-delayed) centre-of-pressure reflex; it presses the
+    right trigger from ``switch_at`` seconds on. Each info also gets the robot's ``theta_ref``."""
     env = gym.make(env_id)
     u = env.unwrapped
     obs, _ = env.reset(seed=0)
@@ -102,9 +103,11 @@ def _steady_lean(env_id: str, theta_target: float, seconds: float) -> list[dict]
         h, lean = o["h_H"], o["theta_H"]
         reflex = 0.5 * (lean - theta_target) + 1.5 * o["theta_H_dot"] / math.sqrt(G / h)
         p = h * (lean + o["F_hmi"] / (u.pilot_params.m_H * G) + reflex)
-        phys = [p, h, o["phi_1_H"], o["phi_2_H"], o["grip_H"], 0.0, 0.0]
+        trigger = 1.0 if switch_at is not None and len(infos) * u.dt >= switch_at else 0.0
+        phys = [p, h, o["phi_1_H"], o["phi_2_H"], o["grip_H"], trigger, 0.0]
         action = [2 * (v - fi.low) / (fi.high - fi.low) - 1 for v, fi in zip(phys, f, strict=True)]
         obs, _, term, _, info = env.step(np.clip(action, -1, 1))
+        info["theta_ref"] = u.sim.command.theta_ref
         infos.append(info)
         assert not term
     return infos
@@ -125,3 +128,18 @@ def test_dcm_pitch_follows_the_pilot_without_payload():
     err = [i["theta_R"] - i["theta_star"] - i["theta_H"] for i in tail]
     assert max(abs(e) for e in err) < math.radians(0.5)
     assert max(abs(i["F_hmi"]) for i in tail) < 10.0  # synchronised: little force
+
+
+def test_hybrid_switch_is_bumpless():
+    """Velocity -> DCM while leaning and moving: the robot's pitch reference and the haptic force
+    change over the 0.5 s transfer, not at once, and the robot keeps its balance."""
+    infos = _steady_lean("teleop/Carry-Hybrid-v0", 0.03, 4.0, switch_at=2.0)
+    switch = next(i for i, info in enumerate(infos) if info["time"] >= 2.0)
+    window = infos[switch - 2 : switch + 30]
+    d_ref = np.abs(np.diff([i["theta_ref"] for i in window]))
+    d_F = np.abs(np.diff([i["F_hmi"] for i in window]))
+    full_ref = abs(infos[switch + 30]["theta_ref"])
+    assert full_ref > 0.02  # after the transfer the DCM law drives: theta_ref = theta_H
+    assert d_ref.max() < 0.2 * full_ref
+    assert d_F.max() < 10.0
+    assert max(abs(i["theta_R"]) for i in infos) < math.radians(20)

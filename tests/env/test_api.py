@@ -19,12 +19,9 @@ CONTRACT_INFO_KEYS = (
 )  # fmt: skip
 
 
-def test_nine_ids_are_registered():
-    expected = {
-        f"teleop/{t}-{m}-v0"
-        for t in ("Carry", "BoxLift", "BarbellLift")
-        for m in ("Velocity", "DCM", "Manual")
-    }
+def test_the_ids_are_registered():
+    mappings = ("Velocity", "DCM", "Manual", "Hybrid")  # the paper's three, and the hybrid of issue 5
+    expected = {f"teleop/{t}-{m}-v0" for t in ("Carry", "BoxLift", "BarbellLift") for m in mappings}
     assert set(teleop_env.ENV_IDS) == expected
     assert expected <= set(gym.registry)
     assert gym.spec("teleop/Carry-DCM-v0").max_episode_steps == 1500
