@@ -17,6 +17,7 @@ from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
 from teleop_env.params import (
     ControlParams,
+    G,
     HMIParams,
     MappingParams,
     PilotParams,
@@ -362,7 +363,7 @@ class TeleopEnv(gym.Env):
     def _dcm(self) -> tuple[float, float]:
         ctl = self.sim.controller
         s = ctl.state
-        omega_R = math.sqrt(9.81 / s.h_R)
+        omega_R = math.sqrt(G / s.h_R)
         return s.theta_R + s.theta_R_dot / omega_R, ctl.theta_eq + ctl.theta_eq_dot / omega_R
 
     def _observation(self) -> np.ndarray:
