@@ -78,7 +78,8 @@ class ScriptedPilot:
         self.m_H = u.pilot_params.m_H
         self.p_H_min = u.pilot_params.p_H_min
         self.L_1 = u.robot_params.L_1
-        self.grip_above = u.robot_params.grip_above
+        # Grip a box above its CoM so it hangs level; a barbell (round plates) at its axis.
+        self.grip_above = 0.0 if u.task.object_name == "barbell" else u.robot_params.grip_above
         self.h_R_range = (u.robot_params.h_R_min, u.robot_params.h_R_max)
         self.k_v = u.mapping_params.k_v
         self.obs_index = {n: i for i, n in enumerate(u.observation_names)}
@@ -260,7 +261,7 @@ class ScriptedPilot:
         ph = self.phase
         grip = 0.0 if ph in ("reach", "release", "back", "done") else 1.0
         level = source if ph in ("reach", "grasp", "lift", "retreat") else dest
-        a2 = POSES[level][1]
+        a2 = POSES[level if place else source][1]  # a lifted barbell keeps its grip pose
         dx_move = 0.0
         dz_hands = 0.0
         if ph == "reach":
@@ -274,13 +275,14 @@ class ScriptedPilot:
         elif ph == "lift":  # take the weight with the arms while the compensation ramps in
             rise = self.lift_from - o["obj_target_dz"]
             dz_hands = 0.03 - rise
-            self.phase_after("retreat", rise > 0.02 and o["compensation"] > 0.95, 0.3)
+            # Off a stand under something (or to place elsewhere): back away first.
+            self.phase_after("retreat" if place else "level", rise > 0.02 and o["compensation"] > 0.95, 0.3)
         elif ph == "retreat":  # back the object away from its stand before changing height
             dx_move = o["obj_target_dx"] - self.retreat_to
             dz_hands = 0.0
             self.phase_after("level", abs(dx_move) < 0.03)
         elif ph == "level":
-            dx_move = o["obj_target_dx"] - self.retreat_to
+            dx_move = o["obj_target_dx"] - self.retreat_to if place else 0.0
             dz_hands = o["obj_target_dz"] + clearance
             at_height = abs(o["h_R"] - self.height_level(dest)) < 0.01
             self.phase_after("transport" if place else "hold", at_height and abs(dz_hands) < 0.015, 0.3)
@@ -324,4 +326,4 @@ class ScriptedPilot:
         return self.manipulate(o, src, dst, clearance=0.04 if self.up else 0.02, place=True)
 
     def plan_barbelllift(self, o: dict[str, float]) -> dict[str, float]:
-        return self.manipulate(o, "bar", "high", clearance=-0.04, place=False)
+        return self.manipulate(o, "bar", "high", clearance=0.04, place=False)

@@ -188,7 +188,9 @@ class WholeBodyController:
         body = self.body
         q_leg = body.q_of_h(s.h_R)
         q_dot = s.h_R_dot / body.dh_dq
-        held = m_est if cmd.grip > 0.5 else 0.0
+        # What the legs and arms carry: the known mass, ramped in with the compensation, so that
+        # closing the hands on an object still resting on its stand does not fling the arms up.
+        held = self.alpha * m_est if cmd.grip > 0.5 else 0.0
         m_up = self._m_on_legs + held
         q_ref_dot = h_step / dt / body.dh_dq
         F_dyn = c.leg_kp * (body.q_of_h(self.h_ref) - q_leg) + c.leg_kd * (q_ref_dot - q_dot)
