@@ -28,6 +28,11 @@ from teleop_env.robot.sim import RobotSim
 from teleop_env.spaces import OBSERVATION_FIELDS, action_fields, box_of, table
 from teleop_env.tasks import TASKS
 
+UNSTABLE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)  # MuJoCo resets the state after these: a numerical blow-up
 FALL_PITCH = math.radians(45.0)  # rad, |theta_R| beyond this is a fall (issue 3)
 REWARD_WEIGHTS = {
     "progress": 10.0,  # per metre of distance to the goal closed
@@ -158,6 +163,7 @@ class TeleopEnv(gym.Env):
         self._comp_latched = self._compensate = start.hold
         self._grasped = start.hold
         self._steps = 0
+        self._unstable_count = self._instability_warnings()
         self._clipped_total = 0
         self._success_since: float | None = None
         self._success_time: float | None = None
@@ -196,6 +202,8 @@ class TeleopEnv(gym.Env):
             mapping.command(body, hmi, state, comp, mass, cmd)
             d.ctrl[:] = ctl.compute(d.sensordata, cmd)
             mujoco.mj_step(m, d)
+            if self._instability_warnings() != self._unstable_count:
+                break  # MuJoCo reset the blown-up state: stop here, the episode ends below
             F = haptics.push(mapping.feedback(body, state, ctl))
             aF = abs(F)
             F_peak = max(F_peak, aF)
@@ -207,7 +215,11 @@ class TeleopEnv(gym.Env):
         n = self.n_substeps
         self._steps += 1
 
-        unstable = not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
+        # A blow-up: NaNs, or MuJoCo's own reset after a bad acceleration (reported, not ignored).
+        count = self._instability_warnings()
+        finite = np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
+        unstable = count != self._unstable_count or not finite
+        self._unstable_count = count
         if unstable:
             mujoco.mj_resetData(m, d)  # never hand NaNs to the pilot
         self._grasped = self._is_grasped()
@@ -302,6 +314,11 @@ class TeleopEnv(gym.Env):
         if lo > hi:
             raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
         return (float(lo), float(hi))
+
+    def _instability_warnings(self) -> int:
+        """How many times MuJoCo has found NaN or huge positions, velocities or accelerations."""
+        w = self.sim.data.warning
+        return sum(int(w[k].number) for k in UNSTABLE_WARNINGS)
 
     def _set_object_mass(self, mass: float) -> None:
         m = self.sim.model

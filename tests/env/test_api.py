@@ -132,3 +132,28 @@ def test_renders_both_cameras():
     env.close()
     fpv.close()
     assert env.unwrapped._renderer is None
+
+
+def test_environments_pickle_and_deep_copy_and_carry_on_identically():
+    import copy
+    import pickle
+
+    env = gym.make("teleop/Carry-Manual-v0")
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.zeros(7))
+    clones = [pickle.loads(pickle.dumps(env)), copy.deepcopy(env)]
+    action = np.full(7, 0.1, dtype=np.float32)
+    expected = env.step(action)[0]
+    for clone in clones:
+        assert np.array_equal(clone.step(action)[0], expected)
+
+
+def test_a_blow_up_ends_the_episode_with_finite_observations():
+    env = gym.make("teleop/Carry-DCM-v0")
+    env.reset(seed=0)
+    u = env.unwrapped
+    u.data.qvel[:] = 1e12  # as after a numerical explosion
+    obs, _, terminated, _, info = env.step(np.zeros(7))
+    assert info["sim_unstable"] and terminated and info["fell"]
+    assert np.all(np.isfinite(obs))
