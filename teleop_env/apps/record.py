@@ -17,22 +17,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-
-def make_pilot(spec: str, env, seed: int):
-    """A pilot from ``scripted:expert``, ``scripted:novice`` or ``replay:DATASET`` (episode = seed)."""
-    kind, _, arg = spec.partition(":")
-    if kind == "scripted":
-        from agents.scripted import ScriptedPilot
-
-        return ScriptedPilot(env, arg or "expert", seed=seed), {
-            "kind": "scripted",
-            "profile": arg or "expert",
-        }
-    if kind == "replay":
-        from agents.replay import ReplayPilot
-
-        return ReplayPilot(arg, episode=seed), {"kind": "replay", "dataset": arg, "episode": seed}
-    raise ValueError(f"--pilot must be scripted:PROFILE or replay:DATASET, got {spec!r}")
+from agents.factory import make_pilot
 
 
 def record(args: argparse.Namespace) -> int:

@@ -1,0 +1,147 @@
+"""``teleop-compare``: run pilots on every mapping of a task and compare the mappings, with a
+markdown table, a CSV and plots like the paper's figures:
+
+- ``effort_lean.png``: the haptic force on the pilot and their lean over time, Manual against DCM;
+- ``dcm_tracking.png``: the DCM tracking error xi_R - xi_R* - xi_H over time, DCM against Velocity;
+- ``metrics.png``: bar charts of the metrics per mapping and pilot, with 95 % confidence intervals.
+
+    teleop-compare --task Carry --pilots scripted:expert,scripted:novice --seeds 10 --out out/compare
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+PLOT_METRICS = (
+    ("success", "success rate", 1.0),
+    ("F_hmi_rms", "pilot effort: RMS |F_HMI| (N)", 1.0),
+    ("theta_H_max", "max pilot lean (deg)", 180 / math.pi),
+    ("dcm_rmse", "DCM tracking RMSE (rad)", 1.0),
+)
+
+
+def plot_traces(episodes: dict[str, object], out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    if "Manual" in episodes and "DCM" in episodes:
+        fig, (ax_f, ax_l) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+        for mapping, color in (("Manual", "tab:red"), ("DCM", "tab:blue")):
+            tr = episodes[mapping].trace
+            ax_f.plot(tr["time"], tr["F_hmi"], color=color, label=mapping)
+            ax_l.plot(tr["time"], [math.degrees(v) for v in tr["theta_H"]], color=color, label=mapping)
+        ax_f.set_ylabel("F_HMI on the pilot (N)")
+        ax_l.set_ylabel("pilot lean theta_H (deg)")
+        ax_l.set_xlabel("time (s)")
+        ax_f.legend()
+        ax_f.set_title("Pilot effort and lean carrying 2.5 kg: Manual vs DCM")
+        fig.tight_layout()
+        written.append(out / "effort_lean.png")
+        fig.savefig(written[-1], dpi=120)
+        plt.close(fig)
+    if "DCM" in episodes and "Velocity" in episodes:
+        fig, ax = plt.subplots(figsize=(7, 3.2))
+        for mapping, color in (("Velocity", "tab:red"), ("DCM", "tab:blue")):
+            tr = episodes[mapping].trace
+            err = tr["xi_R"] - tr["xi_R_star"] - tr["xi_H"]
+            ax.plot(tr["time"], err, color=color, label=mapping)
+        ax.set_ylabel("xi_R - xi_R* - xi_H (rad)")
+        ax.set_xlabel("time (s)")
+        ax.set_title("DCM tracking: DCM vs Velocity")
+        ax.legend()
+        fig.tight_layout()
+        written.append(out / "dcm_tracking.png")
+        fig.savefig(written[-1], dpi=120)
+        plt.close(fig)
+    return written
+
+
+def plot_bars(table: list[dict], out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    pilots = sorted({r["pilot"] for r in table})
+    mappings = list(dict.fromkeys(r["env_id"].split("-")[1] for r in table))
+    fig, axes = plt.subplots(1, len(PLOT_METRICS), figsize=(4 * len(PLOT_METRICS), 3.4))
+    width = 0.8 / len(pilots)
+    for ax, (key, label, scale) in zip(axes, PLOT_METRICS, strict=True):
+        for i, pilot in enumerate(pilots):
+            rs = {r["env_id"].split("-")[1]: r for r in table if r["pilot"] == pilot}
+            means = [rs[m][key] * scale if m in rs else np.nan for m in mappings]
+            cis = [rs[m][f"{key}_ci95"] * scale if m in rs else np.nan for m in mappings]
+            x = np.arange(len(mappings)) + (i - (len(pilots) - 1) / 2) * width
+            ax.bar(x, means, width, yerr=np.nan_to_num(cis), capsize=3, label=pilot)
+        ax.set_xticks(range(len(mappings)), mappings)
+        ax.set_title(label, fontsize=9)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "metrics.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="teleop-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--task", default="Carry", help="task to compare the mappings on (default: %(default)s)")
+    p.add_argument("--pilots", default="scripted:expert", help="comma-separated pilots")
+    p.add_argument("--mappings", default=None, help="comma-separated mappings (default: all)")
+    p.add_argument("--seeds", type=int, default=5, help="episodes per mapping and pilot")
+    p.add_argument("--out", default="out/compare", help="folder for the table, CSV and plots")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    from teleop_env.evaluation import markdown_table, rows, run_episode, write_csv
+    from teleop_env.mappings import MAPPINGS
+    from teleop_env.tasks import TASKS
+
+    try:
+        if args.task not in TASKS:
+            raise ValueError(f"--task must be one of {sorted(TASKS)}, got {args.task!r}")
+        mappings = args.mappings.split(",") if args.mappings else list(MAPPINGS)
+        bad = [m for m in mappings if m not in MAPPINGS]
+        if bad:
+            raise ValueError(f"unknown mappings {bad}; known: {sorted(MAPPINGS)}")
+        if args.seeds < 1:
+            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        pilots = args.pilots.split(",")
+        jobs = [(m, pl, s) for m in mappings for pl in pilots for s in range(args.seeds)]
+        results: dict = {}
+        traces: dict = {}
+        for mapping, pilot, seed in tqdm(
+            jobs, desc="teleop-compare", unit="episode", disable=args.no_progress
+        ):
+            env_id = f"teleop/{args.task}-{mapping}-v0"
+            ep = run_episode(env_id, pilot, seed, trace=seed == 0 and pilot == pilots[0])
+            results.setdefault((env_id, pilot), []).append(ep)
+            if ep.trace:
+                traces[mapping] = ep
+    except ValueError as err:
+        print(f"teleop-compare: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table = rows(results)
+    md = markdown_table(table)
+    (out / "compare.md").write_text(md + "\n")
+    write_csv(table, out / "compare.csv")
+    plots = [*plot_traces(traces, out), plot_bars(table, out)]
+    print(md)
+    print(f"wrote {out / 'compare.md'}, {out / 'compare.csv'} and " + ", ".join(str(p) for p in plots))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

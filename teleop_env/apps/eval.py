@@ -1,0 +1,67 @@
+"""``teleop-eval``: evaluate pilots on teleop environments over N seeds; prints the episode metrics
+with means and 95 % confidence intervals and writes them as CSV and JSON.
+
+    teleop-eval --env teleop/Carry-DCM-v0 --pilot scripted:expert --seeds 20 --out out/eval
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="teleop-eval", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--env", required=True, help="comma-separated environment IDs")
+    p.add_argument(
+        "--pilot", default="scripted:expert", help="comma-separated pilots: scripted:PROFILE, replay:DATASET"
+    )
+    p.add_argument("--seeds", type=int, default=10, help="episodes per environment and pilot")
+    p.add_argument("--seed", type=int, default=0, help="first seed")
+    p.add_argument("--kwargs", help="JSON of environment keyword arguments")
+    p.add_argument("--out", default="out/eval", help="folder for eval.csv and eval.json")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        import teleop_env
+        from teleop_env.evaluation import markdown_table, rows, run_episode, summarize, write_csv
+
+        envs, pilots = args.env.split(","), args.pilot.split(",")
+        unknown = [e for e in envs if e not in teleop_env.ENV_IDS]
+        if unknown:
+            raise ValueError(f"unknown environment IDs {unknown}; known: {teleop_env.ENV_IDS}")
+        if args.seeds < 1:
+            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        kwargs = json.loads(args.kwargs) if args.kwargs else {}
+        jobs = [(e, pl, args.seed + k) for e in envs for pl in pilots for k in range(args.seeds)]
+        results: dict = {}
+        for env_id, pilot, seed in tqdm(jobs, desc="teleop-eval", unit="episode", disable=args.no_progress):
+            results.setdefault((env_id, pilot), []).append(run_episode(env_id, pilot, seed, kwargs))
+    except (ValueError, TypeError, json.JSONDecodeError) as err:
+        print(f"teleop-eval: {err}", file=sys.stderr)
+        return 2
+    table = rows(results)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(table, out / "eval.csv")
+    report = {
+        f"{env_id} {pilot}": {
+            "summary": summarize(eps),
+            "episodes": [{"seed": e.seed, **e.metrics} for e in eps],
+        }
+        for (env_id, pilot), eps in results.items()
+    }
+    (out / "eval.json").write_text(json.dumps(report, indent=2))
+    print(markdown_table(table))
+    print(f"wrote {out / 'eval.csv'} and {out / 'eval.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

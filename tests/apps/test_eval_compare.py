@@ -1,0 +1,62 @@
+"""teleop-eval and teleop-compare: the harness's metrics, their confidence intervals, the table,
+the plots, and the paper's findings in the comparison."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from teleop_env.apps import compare
+from teleop_env.apps import eval as eval_app
+from teleop_env.evaluation import run_episode, summarize
+
+
+def test_harness_metrics_equal_those_from_the_per_step_signals():
+    ep = run_episode("teleop/Carry-DCM-v0", "scripted:expert", seed=2, trace=True)
+    tr = ep.trace
+    steps = slice(1, None)  # the first row is the reset
+    dcm = tr["xi_R"][steps] - tr["xi_R_star"][steps] - tr["xi_H"][steps]
+    assert ep.metrics["dcm_rmse"] == pytest.approx(float(np.sqrt(np.mean(dcm**2))), rel=1e-6)
+    assert ep.metrics["theta_H_max"] == pytest.approx(float(np.max(np.abs(tr["theta_H"][steps]))))
+    assert ep.metrics["theta_R_max"] == pytest.approx(float(np.max(np.abs(tr["theta_R"][steps]))), rel=1e-5)
+    assert ep.metrics["duration"] == pytest.approx(tr["time"][-1])
+
+
+def test_summary_is_mean_and_student_t_interval():
+    eps = [run_episode("teleop/Carry-Velocity-v0", "scripted:expert", seed=s) for s in range(3)]
+    s = summarize(eps)["dcm_rmse"]
+    values = np.array([e.metrics["dcm_rmse"] for e in eps])
+    half = 4.302652729911275 * values.std(ddof=1) / math.sqrt(3)  # t(0.975, 2)
+    assert s["mean"] == pytest.approx(values.mean())
+    assert s["ci_high"] - s["mean"] == pytest.approx(half)
+
+
+def test_teleop_eval_writes_csv_and_json(tmp_path, capsys):
+    out = tmp_path / "eval"
+    code = eval_app.main(
+        ["--env", "teleop/Carry-Manual-v0", "--seeds", "2", "--out", str(out), "--no-progress"]
+    )
+    assert code == 0
+    rows = list(csv.DictReader((out / "eval.csv").read_text().splitlines()))
+    assert len(rows) == 1 and rows[0]["pilot"] == "scripted:expert"
+    report = json.loads((out / "eval.json").read_text())
+    assert len(report["teleop/Carry-Manual-v0 scripted:expert"]["episodes"]) == 2
+    assert "| teleop/Carry-Manual-v0 |" in capsys.readouterr().out
+    assert eval_app.main(["--env", "teleop/Nope-v0", "--no-progress"]) == 2
+
+
+def test_teleop_compare_reproduces_the_paper(tmp_path):
+    out = tmp_path / "cmp"
+    assert compare.main(["--task", "Carry", "--seeds", "2", "--out", str(out), "--no-progress"]) == 0
+    table = csv.DictReader((out / "compare.csv").read_text().splitlines())
+    rows = {r["env_id"].split("-")[1]: r for r in table}
+    assert set(rows) == {"Velocity", "DCM", "Manual", "Hybrid"}
+    assert float(rows["Manual"]["F_hmi_rms"]) > 3 * float(rows["DCM"]["F_hmi_rms"])
+    assert float(rows["DCM"]["dcm_rmse"]) < float(rows["Velocity"]["dcm_rmse"])
+    for name in ("compare.md", "effort_lean.png", "dcm_tracking.png", "metrics.png"):
+        assert (out / name).stat().st_size > 0
+    assert compare.main(["--task", "Juggle", "--no-progress"]) == 2
