@@ -1,0 +1,209 @@
+"""Learned pilots: stable-baselines3 (PPO, SAC) trained in the environments, and behaviour cloning
+(a small torch MLP) trained from a LeRobot dataset. Each saved pilot is a folder with its weights
+and ``meta.json`` (algorithm, config, env ID and keyword arguments, seed, git commit)."""
+
+from __future__ import annotations
+
+import functools
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+
+def default_config(env_id: str, algo: str) -> dict[str, Any]:
+    """The training configuration shipped with a task (``teleop_env/tasks/configs/<task>.json``)."""
+    import teleop_env.tasks
+
+    task = env_id.split("/", 1)[1].split("-", 1)[0]
+    # Shipped with the task, the way Isaac Lab ships a training config with each of its IDs.
+    path = Path(teleop_env.tasks.__file__).parent / "configs" / f"{task}.json"
+    configs = json.loads(path.read_text())
+    if algo not in configs:
+        raise ValueError(f"{path} has no config for {algo!r}; it has {sorted(configs)}")
+    return configs[algo]
+
+
+def _meta(path: Path, **meta: Any) -> None:
+    from teleop_env.recording import git_commit
+
+    path.mkdir(parents=True, exist_ok=True)
+    (path / "meta.json").write_text(json.dumps({**meta, "git_commit": git_commit()}, indent=2))
+
+
+# --- stable-baselines3 ------------------------------------------------------------------------
+def _make_env(env_id: str, env_kwargs: dict):
+    import gymnasium as gym
+
+    import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
+
+    return gym.make(env_id, **env_kwargs)
+
+
+class _TqdmCallback:
+    """A progress bar over training timesteps (SB3's own needs the `rich` package)."""
+
+    def __new__(cls, total: int, disable: bool):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class Bar(BaseCallback):
+            def _on_training_start(self) -> None:
+                self.bar = tqdm(total=total, desc="teleop-train", unit="step", disable=disable)
+
+            def _on_step(self) -> bool:
+                self.bar.update(self.training_env.num_envs)
+                return True
+
+            def _on_training_end(self) -> None:
+                self.bar.close()
+
+        return Bar()
+
+
+def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None = None,
+              n_envs: int = 2, seed: int = 0, env_kwargs: dict | None = None,
+              progress: bool = True) -> Path:  # fmt: skip
+    """Train a stable-baselines3 pilot with the task's config; returns the output folder."""
+    import stable_baselines3 as sb3
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
+
+    if algo not in ("PPO", "SAC"):
+        raise ValueError(f"algo must be PPO or SAC, got {algo!r}")
+    config = default_config(env_id, algo)
+    steps = int(steps or config.pop("total_timesteps", 1_000_000))
+    config.pop("total_timesteps", None)
+    out = Path(out)
+    env_kwargs = env_kwargs or {}
+    vec_cls = SubprocVecEnv if n_envs > 1 else None
+    make = functools.partial(_make_env, env_id, env_kwargs)  # worker processes register the IDs too
+    venv = VecNormalize(make_vec_env(make, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls))
+    eval_env = VecNormalize(
+        make_vec_env(make, n_envs=1, seed=seed + 10_000), training=False, norm_reward=False
+    )
+    model = getattr(sb3, algo)("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **config)
+    callbacks = CallbackList([
+        EvalCallback(eval_env, n_eval_episodes=3, eval_freq=max(steps // (10 * n_envs), 1000),
+                     best_model_save_path=str(out / "best"), log_path=str(out / "eval"), verbose=0),
+        CheckpointCallback(save_freq=max(steps // (5 * n_envs), 1000), save_path=str(out / "checkpoints")),
+        _TqdmCallback(steps, disable=not progress),
+    ])  # fmt: skip
+    eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics
+    model.learn(total_timesteps=steps, callback=callbacks)
+    model.save(out / "model")
+    venv.save(str(out / "vecnormalize.pkl"))
+    _meta(out, algo=algo, config=config, total_timesteps=steps, env_id=env_id, env_kwargs=env_kwargs,
+          seed=seed, n_envs=n_envs)  # fmt: skip
+    venv.close()
+    return out
+
+
+class SB3Pilot:
+    """A trained stable-baselines3 pilot: deterministic actions on normalised observations."""
+
+    kind = "sb3"
+
+    def __init__(self, path: str | Path) -> None:
+        import pickle
+
+        import stable_baselines3 as sb3
+
+        path = Path(path)
+        if not (path / "meta.json").exists():
+            raise ValueError(f"{path} is not a trained pilot (no meta.json)")
+        self.meta = json.loads((path / "meta.json").read_text())
+        self.model = getattr(sb3, self.meta["algo"]).load(path / "model", device="cpu")
+        with open(path / "vecnormalize.pkl", "rb") as f:
+            self.norm = pickle.load(f)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Stateless."""
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        obs = self.norm.normalize_obs(np.asarray(observation, dtype=np.float32)[None])
+        action, _ = self.model.predict(obs, deterministic=True)
+        return action[0].astype(np.float32)
+
+
+# --- behaviour cloning --------------------------------------------------------------------------
+def _mlp(n_in: int, n_out: int, hidden: int):
+    import torch
+
+    return torch.nn.Sequential(
+        torch.nn.Linear(n_in, hidden), torch.nn.ReLU(),
+        torch.nn.Linear(hidden, hidden), torch.nn.ReLU(),
+        torch.nn.Linear(hidden, n_out), torch.nn.Tanh(),
+    )  # fmt: skip
+
+
+def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
+             hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
+             progress: bool = True) -> Path:  # fmt: skip
+    """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
+    ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes."""
+    import torch
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from teleop_env.recording import read_sidecar
+
+    dataset = Path(dataset)
+    meta = read_sidecar(dataset)
+    episodes = [m["episode_index"] for m in meta if env_id is None or m["env_id"] == env_id]
+    if not episodes:
+        raise ValueError(f"{dataset} has no episodes of {env_id}")
+    ds = LeRobotDataset(f"local/{dataset.name}", root=dataset, episodes=episodes, video_backend="pyav")
+    hf = ds.hf_dataset.with_format("numpy")
+    obs = np.stack(hf["observation.state"]).astype(np.float32)
+    act = np.stack(hf["action"]).astype(np.float32)
+    mean, std = obs.mean(0), obs.std(0) + 1e-6
+    torch.manual_seed(seed)
+    net = _mlp(obs.shape[1], act.shape[1], hidden)
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    x, y = torch.from_numpy((obs - mean) / std), torch.from_numpy(np.clip(act, -1, 1))
+    loader = torch.utils.data.DataLoader(
+        torch.utils.data.TensorDataset(x, y), batch_size=batch_size, shuffle=True
+    )
+    for _ in tqdm(range(epochs), desc="teleop-train bc", unit="epoch", disable=not progress):
+        for xb, yb in loader:
+            loss = torch.nn.functional.mse_loss(net(xb), yb)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.save({"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, out / "bc.pt")
+    config = {"epochs": epochs, "hidden": hidden, "lr": lr, "batch_size": batch_size}
+    _meta(out, algo="BC", config=config, dataset=str(dataset), episodes=episodes, env_id=env_id,
+          seed=seed, final_loss=float(loss))  # fmt: skip
+    return out
+
+
+class BCPilot:
+    """A behaviour-cloned pilot (deterministic)."""
+
+    kind = "bc"
+
+    def __init__(self, path: str | Path) -> None:
+        import torch
+
+        path = Path(path)
+        if not (path / "bc.pt").exists():
+            raise ValueError(f"{path} is not a behaviour-cloning pilot (no bc.pt)")
+        ckpt = torch.load(path / "bc.pt", weights_only=False)
+        self.mean, self.std = ckpt["mean"], ckpt["std"]
+        self.net = _mlp(len(self.mean), 7, ckpt["hidden"])
+        self.net.load_state_dict(ckpt["state_dict"])
+        self.net.eval()
+
+    def reset(self, seed: int | None = None) -> None:
+        """Stateless."""
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        import torch
+
+        with torch.no_grad():
+            x = torch.from_numpy(((np.asarray(observation, np.float32) - self.mean) / self.std)[None])
+            return self.net(x)[0].numpy().astype(np.float32)

@@ -1,0 +1,56 @@
+"""``teleop-train``: train a pilot. Reinforcement learning with stable-baselines3 on any ID
+(``--algo PPO`` by default, or SAC; hyperparameters from the task's config file), or behaviour
+cloning from a LeRobot dataset (``--algo BC --dataset datasets/reference``).
+
+    teleop-train --env teleop/Carry-DCM-v0 --steps 200000 --out agents/zoo/ppo_carry_dcm
+    teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 --out out/bc
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="teleop-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--env", required=True, help="environment ID (BC: the episodes to clone)")
+    p.add_argument("--algo", default="PPO", choices=("PPO", "SAC", "BC"))
+    p.add_argument("--steps", type=int, help="training timesteps (default: the task's config)")
+    p.add_argument("--n-envs", type=int, default=2, help="parallel environments (processes)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--kwargs", help="JSON of environment keyword arguments")
+    p.add_argument("--dataset", help="BC: the LeRobot dataset folder")
+    p.add_argument("--epochs", type=int, default=30, help="BC: training epochs")
+    p.add_argument("--out", required=True, help="folder for the trained pilot")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        import teleop_env
+        from agents.learned import train_bc, train_sb3
+
+        if args.env not in teleop_env.ENV_IDS:
+            raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
+        if args.algo == "BC":
+            if not args.dataset:
+                raise ValueError("--algo BC needs --dataset")
+            out = train_bc(args.dataset, args.out, env_id=args.env, epochs=args.epochs, seed=args.seed,
+                           progress=not args.no_progress)  # fmt: skip
+        else:
+            if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
+                raise ValueError("--n-envs and --steps must be positive")
+            kwargs = json.loads(args.kwargs) if args.kwargs else {}
+            out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
+                            seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress)  # fmt: skip
+    except (ValueError, TypeError, json.JSONDecodeError) as err:
+        print(f"teleop-train: {err}", file=sys.stderr)
+        return 2
+    print(f"teleop-train: pilot written to {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

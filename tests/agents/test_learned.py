@@ -1,0 +1,53 @@
+"""Learned pilots: PPO trains for a few thousand steps and BC for a few epochs (smoke runs), and
+both load back as pilots that act in the environment."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.factory import make_pilot
+from agents.learned import default_config, train_bc
+from teleop_env.apps import train
+
+
+def _act_a_little(spec: str) -> None:
+    env = gym.make("teleop/Carry-DCM-v0")
+    pilot, info = make_pilot(spec, env, seed=0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(10):
+        action = pilot.act(obs)
+        assert action.shape == (7,) and np.all(np.abs(action) <= 1.0)
+        obs, *_ = env.step(action)
+    assert info["kind"] == spec.split(":")[0]
+
+
+def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
+    out = tmp_path / "ppo"
+    code = train.main(["--env", "teleop/Carry-DCM-v0", "--steps", "2048", "--n-envs", "2", "--out", str(out),
+                       "--no-progress"])  # fmt: skip
+    assert code == 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["algo"] == "PPO" and meta["env_id"] == "teleop/Carry-DCM-v0" and meta["seed"] == 0
+    assert meta["config"]["n_steps"] == default_config("teleop/Carry-DCM-v0", "PPO")["n_steps"]
+    assert (out / "vecnormalize.pkl").exists()
+    _act_a_little(f"sb3:{out}")
+
+
+def test_bc_smoke_run_learns_from_the_reference_dataset(tmp_path):
+    out = train_bc(
+        "datasets/reference", tmp_path / "bc", env_id="teleop/Carry-DCM-v0", epochs=3, progress=False
+    )
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["episodes"] and np.isfinite(meta["final_loss"])
+    _act_a_little(f"bc:{out}")
+
+
+def test_bad_training_requests_fail_clearly(tmp_path):
+    assert train.main(["--env", "teleop/Nope-v0", "--out", str(tmp_path / "x")]) == 2
+    assert train.main(["--env", "teleop/Carry-DCM-v0", "--algo", "BC", "--out", str(tmp_path / "x")]) == 2
+    with pytest.raises(ValueError, match="TD3"):
+        default_config("teleop/Carry-DCM-v0", "TD3")
