@@ -173,3 +173,17 @@ def test_camera_video_is_recorded_and_decodes(tmp_path):
     assert tuple(frame.shape) == (3, 48, 64) and float(frame.mean()) > 0.05
     with pytest.raises(ValueError, match="camera"):
         TeleopRecorder(gym.make("teleop/Carry-Velocity-v0"), tmp_path / "bad", video=("side",))
+
+
+def test_only_success_keeps_successful_episodes_only(tmp_path):
+    from teleop_env.apps import record
+
+    out = tmp_path / "only"
+    args = ["--env", "teleop/Carry-Velocity-v0", "--episodes", "1", "--out", str(out), "--no-progress"]
+    assert record.main([*args, "--only-success"]) == 0
+    assert len(read_sidecar(out)) == 1  # the expert carries the box
+    failing = ["--env", "teleop/BoxLift-DCM-v0"]  # the scripted pilot fails this lift (README)
+    assert record.main([*args, "--resume", "--only-success", *failing]) == 0
+    assert len(read_sidecar(out)) == 1
+    assert record.main(args) == 2  # exists: neither --resume nor --force
+    assert record.main([*args, "--force"]) == 0 and len(read_sidecar(out)) == 1
