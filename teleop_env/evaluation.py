@@ -85,6 +85,7 @@ TABLE = (
     ("dcm_rmse", "DCM rmse rad", 1.0, ".3f"),
     ("completion_time", "time s", 1.0, ".1f"),
     ("fell", "fell", 1.0, ".2f"),
+    ("dropped", "dropped", 1.0, ".2f"),
 )
 
 

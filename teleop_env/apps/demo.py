@@ -109,50 +109,22 @@ def run_demo(video: str | None = None, progress: bool = True) -> list[PhaseLog]:
     return logs
 
 
-TABLE_METRICS = (
-    ("success", "success", 1.0, ".2f"),
-    ("time s", "completion_time", 1.0, ".1f"),
-    ("F rms N", "F_hmi_rms", 1.0, ".1f"),
-    ("F peak N", "F_hmi_peak", 1.0, ".0f"),
-    ("lean max deg", "theta_H_max", 180 / math.pi, ".1f"),
-    ("DCM rmse", "dcm_rmse", 1.0, ".3f"),
-    ("fell", "fell", 1.0, ".2f"),
-    ("dropped", "dropped", 1.0, ".2f"),
-)
-
-
-def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> dict[tuple[str, str], list[dict]]:
-    """The scripted expert on each task and mapping; prints the mean of each metric over the seeds."""
-    import gymnasium as gym
-
-    import teleop_env  # noqa: F401  (registers the IDs)
-    from agents.scripted import ScriptedPilot
+def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> list[dict]:
+    """The scripted expert on each task and mapping; prints the metrics' means and 95 % CIs."""
+    from teleop_env.evaluation import markdown_table, rows, run_episode
     from teleop_env.mappings import MAPPINGS
 
-    results: dict[tuple[str, str], list[dict]] = {}
+    results: dict = {}
     runs = [(t, m, s) for t in tasks for m in MAPPINGS for s in range(seeds)]
     for task, mapping, seed in tqdm(runs, desc="teleop-demo", unit="episode", disable=not progress):
-        env = gym.make(f"teleop/{task}-{mapping}-v0")
-        pilot = ScriptedPilot(env, "expert", seed=seed)
-        obs, _ = env.reset(seed=seed)
-        while True:
-            obs, _, term, trunc, _ = env.step(pilot.act(obs))
-            if term or trunc:
-                break
-        results.setdefault((task, mapping), []).append(env.unwrapped.episode_metrics())
-        env.close()
-    header = f"{'task':<12} {'mapping':<9}" + "".join(f" {h:>12}" for h, *_ in TABLE_METRICS)
-    print(f"scripted expert, {seeds} seed(s) each, means")
-    print(header)
-    for (task, mapping), ms in results.items():
-        cells = "".join(
-            f" {np.nanmean([m[key] for m in ms]) * scale:>12{fmt}}"
-            if any(np.isfinite(m[key]) for m in ms)
-            else f" {'-':>12}"
-            for _, key, scale, fmt in TABLE_METRICS
+        env_id = f"teleop/{task}-{mapping}-v0"
+        results.setdefault((env_id, "scripted:expert"), []).append(
+            run_episode(env_id, "scripted:expert", seed)
         )
-        print(f"{task:<12} {mapping:<9}{cells}")
-    return results
+    table = rows(results)
+    print(f"scripted expert, {seeds} seed(s) per task and mapping: mean ± 95 % CI")
+    print(markdown_table(table))
+    return table
 
 
 def main(argv: list[str] | None = None) -> int:

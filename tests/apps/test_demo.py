@@ -28,8 +28,8 @@ def test_bad_video_path_exits_nonzero(capsys, tmp_path):
 def test_pilot_demo_prints_a_table(capsys):
     assert demo.main(["--tasks", "Carry", "--seeds", "1", "--no-progress"]) == 0
     out = capsys.readouterr().out
-    for mapping in ("Velocity", "DCM", "Manual"):
-        assert f"Carry        {mapping}" in out
+    for mapping in ("Velocity", "DCM", "Manual", "Hybrid"):
+        assert f"| teleop/Carry-{mapping}-v0 | scripted:expert | 1 |" in out
 
 
 def test_bad_task_exits_nonzero(capsys):
