@@ -37,8 +37,10 @@ FALL_PITCH = math.radians(45.0)  # rad, |theta_R| beyond this is a fall (issue 3
 REWARD_WEIGHTS = {
     "progress": 10.0,  # per metre of distance to the goal closed
     "success": 10.0,  # once, when the task succeeds
-    "fall": -10.0,  # once, when the robot falls
-    "drop": -10.0,  # once, when the object touches the floor
+    # Failures cost more than any progress can earn (a task's distance is at most about 3 m), so
+    # that throwing the robot or the object at the goal never pays.
+    "fall": -40.0,  # once, when the robot falls
+    "drop": -40.0,  # once, when the object touches the floor
     "effort": -0.05,  # per step, times (F_HMI / F_max)^2: the pilot's effort
 }
 
