@@ -199,13 +199,15 @@ class TeleopEnv(gym.Env):
         F_peak = F_sq = F_abs = 0.0
         n_limit = n_sat = 0
         comp, mass = self._compensate, self.payload_mass
+        t_last, dt = d.time, m.opt.timestep
         for _ in range(self.n_substeps):
             body.step(hmi, F)
             mapping.command(body, hmi, state, comp, mass, cmd)
             d.ctrl[:] = ctl.compute(d.sensordata, cmd)
             mujoco.mj_step(m, d)
-            if self._instability_warnings() != self._unstable_count:
-                break  # MuJoCo reset the blown-up state: stop here, the episode ends below
+            t_last += dt
+            if d.time != t_last:  # MuJoCo reset a blown-up state (time 0): the episode ends below
+                break
             F = haptics.push(mapping.feedback(body, state, ctl))
             aF = abs(F)
             F_peak = max(F_peak, aF)

@@ -66,4 +66,5 @@ class Mapping:
 
     @staticmethod
     def omega(h: float) -> float:
-        return math.sqrt(G / h)
+        """omega = sqrt(g / h); h is floored at 5 cm so that a blown-up state cannot break it."""
+        return math.sqrt(G / max(h, 0.05))

@@ -163,7 +163,7 @@ class WholeBodyController:
         phi_1 = 0.5 * (ap[0] + ap[3])
         phi_2 = 0.5 * (ap[2] + ap[5])
         self.payload_estimate = m_est
-        self.theta_eq, self.theta_eq_dot = self.setpoint(
+        (self.theta_eq, self.theta_eq_dot), own = self.setpoint.both(
             s.h_R,
             phi_1,
             phi_2,
@@ -176,9 +176,7 @@ class WholeBodyController:
         if cmd.payload_in_setpoint:
             self.theta_star, self.theta_star_dot = self.theta_eq, self.theta_eq_dot
         else:
-            self.theta_star, self.theta_star_dot = self.setpoint(
-                s.h_R, phi_1, phi_2, 0.0, 0.5 * (av[0] + av[3]), 0.5 * (av[2] + av[5]), 0.0, s.h_R_dot
-            )
+            self.theta_star, self.theta_star_dot = own
 
         # Legs: rate-limited height reference, PD with gravity feed-forward of what rides on them.
         h_des = min(max(cmd.h_des, p.h_R_min), p.h_R_max)

@@ -42,6 +42,20 @@ class PayloadSetpoint:
         h_R_dot: float = 0.0,
     ) -> tuple[float, float]:
         """(theta*, theta*_dot) in rad and rad/s; both arms at (phi_1, phi_2), object at the hands."""
+        return self.both(h_R, phi_1, phi_2, m_obj, phi_1_dot, phi_2_dot, m_obj_dot, h_R_dot)[0]
+
+    def both(
+        self,
+        h_R: float,
+        phi_1: float,
+        phi_2: float,
+        m_obj: float,
+        phi_1_dot: float = 0.0,
+        phi_2_dot: float = 0.0,
+        m_obj_dot: float = 0.0,
+        h_R_dot: float = 0.0,
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(theta*, theta*_dot) with the object and without it (the robot's own body only)."""
         if not m_obj >= 0.0:  # also catches NaN
             raise ValueError(f"m_obj must be a non-negative mass in kg, got {m_obj!r}")
         p, body, mt, mu, mf = self.p, self.body, self.m_torso, self.m_upper2, self.m_fore2
@@ -52,30 +66,13 @@ class PayloadSetpoint:
         s12, c12 = math.sin(phi_1 + phi_2), math.cos(phi_1 + phi_2)
         w12 = phi_1_dot + phi_2_dot
         L1, L2 = p.L_1, p.L_2
-        # (mass, x, z, x_dot, z_dot) of each point; arm terms count both arms.
-        points = (
-            (mt, 0.0, q, 0.0, q_dot),
-            (
-                mu,
-                L1 / 2 * s1,
-                zs + L1 / 2 * c1,
-                L1 / 2 * c1 * phi_1_dot,
-                q_dot - L1 / 2 * s1 * phi_1_dot,
-            ),
-            (
-                mf,
-                L1 * s1 + L2 / 2 * s12,
-                zs + L1 * c1 + L2 / 2 * c12,
-                L1 * c1 * phi_1_dot + L2 / 2 * c12 * w12,
-                q_dot - L1 * s1 * phi_1_dot - L2 / 2 * s12 * w12,
-            ),
-        )
-        f1 = f2 = f1d = f2d = 0.0
-        for m, x, z, xd, zd in points:
-            f1 -= m * x
-            f2 += m * z
-            f1d -= m * xd
-            f2d += m * zd
+        h1, h2 = L1 / 2, L2 / 2
+        # Sums of m x, m z and their rates over the torso and both arms' links (point masses).
+        f1 = -(mu * h1 * s1 + mf * (L1 * s1 + h2 * s12))
+        f2 = mt * q + mu * (zs + h1 * c1) + mf * (zs + L1 * c1 + h2 * c12)
+        f1d = -(mu * h1 * c1 * phi_1_dot + mf * (L1 * c1 * phi_1_dot + h2 * c12 * w12))
+        f2d = (mt + mu + mf) * q_dot - mu * h1 * s1 * phi_1_dot - mf * (L1 * s1 * phi_1_dot + h2 * s12 * w12)
+        own = self._angle(f1, f2, f1d, f2d)
         x_ee, z_ee = L1 * s1 + L2 * s12, zs + L1 * c1 + L2 * c12
         xd_ee = L1 * c1 * phi_1_dot + L2 * c12 * w12
         zd_ee = q_dot - L1 * s1 * phi_1_dot - L2 * s12 * w12
@@ -83,6 +80,9 @@ class PayloadSetpoint:
         f2 += m_obj * z_ee
         f1d -= m_obj_dot * x_ee + m_obj * xd_ee
         f2d += m_obj_dot * z_ee + m_obj * zd_ee
-        theta = math.atan2(f1, f2)
-        theta_dot = (f2 * f1d - f1 * f2d) / (f1 * f1 + f2 * f2)
-        return theta, theta_dot
+        return self._angle(f1, f2, f1d, f2d), own
+
+    @staticmethod
+    def _angle(f1: float, f2: float, f1d: float, f2d: float) -> tuple[float, float]:
+        """theta* = atan2(f_1, f_2) (Eq. 9) and its rate (Eq. 10)."""
+        return math.atan2(f1, f2), (f2 * f1d - f1 * f2d) / (f1 * f1 + f2 * f2)
