@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
 
@@ -42,24 +43,22 @@ def _make_env(env_id: str, env_kwargs: dict):
     return gym.make(env_id, **env_kwargs)
 
 
-class _TqdmCallback:
+class _TqdmCallback(BaseCallback):
     """A progress bar over training timesteps (SB3's own needs the `rich` package)."""
 
-    def __new__(cls, total: int, disable: bool):
-        from stable_baselines3.common.callbacks import BaseCallback
+    def __init__(self, total: int, disable: bool) -> None:
+        super().__init__()
+        self.total, self.disable = total, disable
 
-        class Bar(BaseCallback):
-            def _on_training_start(self) -> None:
-                self.bar = tqdm(total=total, desc="teleop-train", unit="step", disable=disable)
+    def _on_training_start(self) -> None:
+        self.bar = tqdm(total=self.total, desc="teleop-train", unit="step", disable=self.disable)
 
-            def _on_step(self) -> bool:
-                self.bar.update(self.training_env.num_envs)
-                return True
+    def _on_step(self) -> bool:
+        self.bar.update(self.training_env.num_envs)
+        return True
 
-            def _on_training_end(self) -> None:
-                self.bar.close()
-
-        return Bar()
+    def _on_training_end(self) -> None:
+        self.bar.close()
 
 
 def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None = None,

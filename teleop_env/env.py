@@ -226,9 +226,10 @@ class TeleopEnv(gym.Env):
         self._unstable_count = count
         if unstable:
             mujoco.mj_resetData(m, d)  # never hand NaNs to the pilot
-        self._grasped = self._is_grasped()
-        self._fell = self._fell or unstable or self._has_fallen()
-        self._dropped = self._dropped or self._object_on_floor()
+        self._grasped, torso_down, obj_down = self._contact_events()
+        tipped = abs(self.sim.controller.state.theta_R) > FALL_PITCH
+        self._fell = self._fell or unstable or tipped or torso_down
+        self._dropped = self._dropped or obj_down
         t = self._steps * self.dt
         if self.task.satisfied(self._grasped) and not (self._fell or self._dropped):
             if self._success_since is None:
@@ -342,33 +343,21 @@ class TeleopEnv(gym.Env):
         b = m.body(body_name).id
         return {g for g in range(m.ngeom) if m.geom_bodyid[g] == b}
 
-    def _contacts(self):
-        d = self.sim.data
+    def _contact_events(self) -> tuple[bool, bool, bool]:
+        """One pass over the contacts: (both pads squeeze the object while the grip is closed,
+        the torso or head touches the floor, the object touches the floor)."""
+        d, floor, obj, torso = self.sim.data, self._floor, self._obj_geoms, self._torso_geoms
+        pads: set[int] = set()
+        torso_down = obj_down = False
         for i in range(d.ncon):
             c = d.contact[i]
-            yield int(c.geom1), int(c.geom2)
-
-    def _is_grasped(self) -> bool:
-        if self.body.grip < 0.5:
-            return False
-        touching = set()
-        for g1, g2 in self._contacts():
-            for pad in self._pad_geoms:
-                if (g1 == pad and g2 in self._obj_geoms) or (g2 == pad and g1 in self._obj_geoms):
-                    touching.add(pad)
-        return len(touching) == 2
-
-    def _has_fallen(self) -> bool:
-        if abs(self.sim.controller.state.theta_R) > FALL_PITCH:
-            return True
-        floor, torso = self._floor, self._torso_geoms
-        return any(
-            (g1 == floor and g2 in torso) or (g2 == floor and g1 in torso) for g1, g2 in self._contacts()
-        )
-
-    def _object_on_floor(self) -> bool:
-        floor, obj = self._floor, self._obj_geoms
-        return any((g1 == floor and g2 in obj) or (g2 == floor and g1 in obj) for g1, g2 in self._contacts())
+            for a, b in ((int(c.geom1), int(c.geom2)), (int(c.geom2), int(c.geom1))):
+                if a in self._pad_geoms and b in obj:
+                    pads.add(a)
+                elif a == floor:
+                    torso_down = torso_down or b in torso
+                    obj_down = obj_down or b in obj
+        return self.body.grip >= 0.5 and len(pads) == 2, torso_down, obj_down
 
     def _update_compensation(self, hmi: HMICommand) -> None:
         """Left trigger, or (auto_trigger) latched on at a grasp and off when the grip opens."""

@@ -14,8 +14,7 @@ import numpy as np
 from tqdm import tqdm
 
 from teleop_env.robot.sim import RobotSim
-
-HOLD_POSE = (2.0, -0.8)  # rad: arms reaching forward and down, box about 0.3 m in front
+from teleop_env.tasks.carry import HOLD_POSE
 
 
 @dataclass

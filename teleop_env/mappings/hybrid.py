@@ -30,13 +30,11 @@ class HybridMapping(Mapping):
     def reset(self, state: RobotState) -> None:
         self.velocity.reset(state)
         self.w = 0.0  # starts in the velocity mapping
-        self.select_dcm = False
 
     def command(self, body, hmi, state, compensate, payload_mass, cmd) -> None:
-        self.select_dcm = hmi.trigger_right
         step = self.dt / self.switch_time
         was_dcm = self.w >= 1.0
-        self.w = min(1.0, self.w + step) if self.select_dcm else max(0.0, self.w - step)
+        self.w = min(1.0, self.w + step) if hmi.trigger_right else max(0.0, self.w - step)
         if was_dcm and self.w < 1.0:
             self.velocity.reset(state)  # restart the velocity reference where the robot is
         super().command(body, hmi, state, compensate, payload_mass, cmd)

@@ -30,19 +30,9 @@ class PayloadSetpoint:
         self.m_torso = robot.m_torso  # the masses, as plain floats for the 1 kHz loop
         self.m_upper2, self.m_fore2 = 2 * robot.m_upper_arm, 2 * robot.m_forearm
 
-    def __call__(
-        self,
-        h_R: float,
-        phi_1: float,
-        phi_2: float,
-        m_obj: float,
-        phi_1_dot: float = 0.0,
-        phi_2_dot: float = 0.0,
-        m_obj_dot: float = 0.0,
-        h_R_dot: float = 0.0,
-    ) -> tuple[float, float]:
-        """(theta*, theta*_dot) in rad and rad/s; both arms at (phi_1, phi_2), object at the hands."""
-        return self.both(h_R, phi_1, phi_2, m_obj, phi_1_dot, phi_2_dot, m_obj_dot, h_R_dot)[0]
+    def __call__(self, *args: float, **kwargs: float) -> tuple[float, float]:
+        """(theta*, theta*_dot) in rad and rad/s with the object: the first half of :meth:`both`."""
+        return self.both(*args, **kwargs)[0]
 
     def both(
         self,
