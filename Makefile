@@ -9,7 +9,7 @@ $(STAMP): pyproject.toml
 	@py=python3.12; $$py -c '' 2>/dev/null || py="env PYENV_VERSION=3.12 python3.12"; \
 	  $$py -m venv $(VENV)
 	$(VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(VENV)/bin/python -m pip install --quiet -e '.[dev]'
+	$(VENV)/bin/python -m pip install --quiet -e '.[dev,ray]'
 	touch $@
 
 demo: $(STAMP)

@@ -29,5 +29,6 @@ def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]
 
         if not arg:
             raise ValueError(f"{kind} pilots need a folder: {kind}:PATH")
-        return (SB3Pilot if kind == "sb3" else BCPilot)(arg), {"kind": kind, "path": arg}
+        pilot = SB3Pilot(arg, env) if kind == "sb3" else BCPilot(arg)
+        return pilot, {"kind": kind, "path": arg}
     raise ValueError(f"pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {spec!r}")

@@ -14,17 +14,27 @@ from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
 
-def default_config(env_id: str, algo: str) -> dict[str, Any]:
-    """The training configuration shipped with a task (``teleop_env/tasks/configs/<task>.json``)."""
+def task_config(env_id: str) -> tuple[Path, dict[str, Any]]:
+    """The training configuration shipped with a task (``teleop_env/tasks/configs/<task>.json``),
+    the way Isaac Lab ships a training config with each of its IDs."""
     import teleop_env.tasks
 
     task = env_id.split("/", 1)[1].split("-", 1)[0]
-    # Shipped with the task, the way Isaac Lab ships a training config with each of its IDs.
     path = Path(teleop_env.tasks.__file__).parent / "configs" / f"{task}.json"
-    configs = json.loads(path.read_text())
+    return path, json.loads(path.read_text())
+
+
+def default_config(env_id: str, algo: str) -> dict[str, Any]:
+    """The hyperparameters of ``algo`` in the task's training config."""
+    path, configs = task_config(env_id)
     if algo not in configs:
         raise ValueError(f"{path} has no config for {algo!r}; it has {sorted(configs)}")
     return configs[algo]
+
+
+def pilot_actions(env_id: str) -> dict[str, Any]:
+    """What a learned pilot acts with in the task (``agents.pilot_actions``; {}: the HMI command)."""
+    return task_config(env_id)[1].get("pilot_actions", {})
 
 
 def _meta(path: Path, **meta: Any) -> None:
@@ -35,12 +45,15 @@ def _meta(path: Path, **meta: Any) -> None:
 
 
 # --- stable-baselines3 ------------------------------------------------------------------------
-def _make_env(env_id: str, env_kwargs: dict):
+def _make_env(env_id: str, env_kwargs: dict, actions_config: dict[str, Any]):
     import gymnasium as gym
 
     import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
+    from agents.pilot_actions import PilotActions, PilotActionWrapper
 
-    return gym.make(env_id, **env_kwargs)
+    env = gym.make(env_id, **env_kwargs)
+    actions = PilotActions.from_config(env, actions_config)
+    return PilotActionWrapper(env, actions) if actions else env
 
 
 class _TqdmCallback(BaseCallback):
@@ -78,7 +91,10 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     out = Path(out)
     env_kwargs = env_kwargs or {}
     vec_cls = SubprocVecEnv if n_envs > 1 else None
-    make = functools.partial(_make_env, env_id, env_kwargs)  # worker processes register the IDs too
+    actions_config = pilot_actions(env_id)
+    make = functools.partial(
+        _make_env, env_id, env_kwargs, actions_config
+    )  # worker processes register the IDs too
     venv = VecNormalize(make_vec_env(make, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls))
     eval_env = VecNormalize(
         make_vec_env(make, n_envs=1, seed=seed + 10_000), training=False, norm_reward=False
@@ -95,7 +111,7 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     model.save(out / "model")
     venv.save(str(out / "vecnormalize.pkl"))
     _meta(out, algo=algo, config=config, total_timesteps=steps, env_id=env_id, env_kwargs=env_kwargs,
-          seed=seed, n_envs=n_envs)  # fmt: skip
+          pilot_actions=actions_config, seed=seed, n_envs=n_envs)  # fmt: skip
     venv.close()
     return out
 
@@ -105,10 +121,12 @@ class SB3Pilot:
 
     kind = "sb3"
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, env=None) -> None:
         import pickle
 
         import stable_baselines3 as sb3
+
+        from agents.pilot_actions import PilotActions
 
         path = Path(path)
         if not (path / "meta.json").exists():
@@ -117,14 +135,21 @@ class SB3Pilot:
         self.model = getattr(sb3, self.meta["algo"]).load(path / "model", device="cpu")
         with open(path / "vecnormalize.pkl", "rb") as f:
             self.norm = pickle.load(f)
+        config = self.meta.get("pilot_actions") or {}
+        if config and env is None:
+            raise ValueError(f"{path} acts through pilot actions {config}: it needs its environment")
+        self.actions = PilotActions.from_config(env, config)
 
     def reset(self, seed: int | None = None) -> None:
-        """Stateless."""
+        if self.actions is not None:
+            self.actions.reset()
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         obs = self.norm.normalize_obs(np.asarray(observation, dtype=np.float32)[None])
         action, _ = self.model.predict(obs, deterministic=True)
-        return action[0].astype(np.float32)
+        if self.actions is None:
+            return action[0].astype(np.float32)
+        return self.actions(action[0], observation)
 
 
 # --- behaviour cloning --------------------------------------------------------------------------

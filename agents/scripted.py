@@ -20,12 +20,12 @@ stiff DCM force oscillates, model.md §6). The lean target theta_tgt is where th
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
+from agents.pilot_actions import cop_reflex
 from teleop_env.params import G
 
 
@@ -137,13 +137,7 @@ class ScriptedPilot:
 
     def balance(self, o: dict[str, float], theta_tgt: float) -> float:
         """The centre-of-pressure reflex that holds the pilot's lean at theta_tgt."""
-        h = o["h_H"]
-        omega = math.sqrt(G / h)
-        k_p, k_d = 0.5, 1.5
-        lean = o["theta_H"]
-        return h * (
-            lean + self.F_slow / (self.m_H * G) + k_p * (lean - theta_tgt) + k_d * o["theta_H_dot"] / omega
-        )
+        return cop_reflex(o["theta_H"], o["theta_H_dot"], o["h_H"], self.F_slow, theta_tgt, self.m_H)
 
     @property
     def mode(self) -> str:

@@ -33,6 +33,9 @@ UNSTABLE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
 )  # MuJoCo resets the state after these: a numerical blow-up
+WARNING_NAMES = tuple(
+    mujoco.mjtWarning(k).name.removeprefix("mjWARN_") for k in range(mujoco.mjtWarning.mjNWARNING)
+)
 FALL_PITCH = math.radians(45.0)  # rad, |theta_R| beyond this is a fall (issue 3)
 REWARD_WEIGHTS = {
     "progress": 10.0,  # per metre of distance to the goal closed
@@ -221,6 +224,7 @@ class TeleopEnv(gym.Env):
 
         # A blow-up: NaNs, or MuJoCo's own reset after a bad acceleration (reported, not ignored).
         count = self._instability_warnings()
+        warnings = {WARNING_NAMES[k]: int(w.number) for k, w in enumerate(d.warning) if w.number}
         finite = np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
         unstable = count != self._unstable_count or not finite
         self._unstable_count = count
@@ -266,8 +270,7 @@ class TeleopEnv(gym.Env):
             saturated=n_sat / n,
         )
         obs = self._observation()
-        info = self._info(terms, clipped=clipped)
-        info["sim_unstable"] = unstable
+        info = self._info(terms, clipped=clipped, unstable=unstable, warnings=warnings)
         truncated = False
         if terminated:
             self._episode_over = True
@@ -334,9 +337,11 @@ class TeleopEnv(gym.Env):
         mujoco.mj_setConst(m, self.sim.data)
 
     def _inverse_height(self, h_R: float) -> float:
-        """The pilot height that Eq. 4 maps to h_R."""
+        """The pilot height that Eq. 4 maps to h_R, within the pilot's squat range (with a small
+        beta_z the robot's start height may lie beyond what the pilot's squat can command)."""
         r, p = self.robot_params, self.pilot_params
-        return p.h_H_nom + (h_R - r.h_R_nom) * p.h_H_nom / (self.mapping_params.beta_z * r.h_R_nom)
+        h_H = p.h_H_nom + (h_R - r.h_R_nom) * p.h_H_nom / (self.mapping_params.beta_z * r.h_R_nom)
+        return min(max(h_H, p.h_H_min), p.h_H_max)
 
     def _geoms_of(self, body_name: str) -> set[int]:
         m = self.sim.model
@@ -407,11 +412,14 @@ class TeleopEnv(gym.Env):
             dtype=np.float32,
         )
 
-    def _info(self, terms: dict[str, float], clipped: int) -> dict[str, Any]:
+    def _info(self, terms: dict[str, float], clipped: int, unstable: bool = False,
+              warnings: dict[str, int] | None = None) -> dict[str, Any]:  # fmt: skip
         b, ctl, cmd = self.body, self.sim.controller, self.sim.command
         s = ctl.state
         xi_R, xi_R_star = self._dcm()
         return {
+            "sim_unstable": unstable,
+            "mujoco_warnings": warnings or {},  # MuJoCo's counts since the reset, by kind (BADQACC, ...)
             "time": self._steps * self.dt,
             "theta_H": b.theta_H,
             "theta_H_dot": b.theta_H_dot,

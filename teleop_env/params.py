@@ -304,7 +304,12 @@ class HMIParams(Validated):
     K_fb: float = param(
         1.0, "-", "P/S: haptic gain F_fb <- K_fb F_fb; 1 is the full moment (~200 N)", lo=0.0, hi=2.0
     )
-    F_max: float = param(250.0, "N", "S: largest HMI force (the paper's pilots resisted ~200 N)", lo=0.0)
+    F_max: float = param(
+        250.0,
+        "N",
+        "S: largest HMI force (the paper's pilots resisted ~200 N); K_fb = 0 switches haptics off",
+        lo=1.0,
+    )
     latency: float = param(0.02, "s", "S: one-way latency of the haptic force, 10-30 ms", lo=0.0, hi=0.5)
     pilot_rate: float = param(50.0, "Hz", "S: rate at which the pilot (the policy) acts", lo=1.0, hi=1000.0)
 
@@ -313,7 +318,13 @@ class HMIParams(Validated):
 class MappingParams(Validated):
     """Human-to-robot retargeting (Eqs. 4, 11-13, model.md §4)."""
 
-    beta_z: float = param(0.5, "-", "P: height retargeting gain of Eq. 4", lo=0.0, hi=1.0)
+    beta_z: float = param(
+        0.5,
+        "-",
+        "P: height retargeting gain of Eq. 4; > 0, or the robot's height never moves",
+        lo=0.05,
+        hi=1.0,
+    )
     k_v: float = param(4.3, "(m/s)/rad", "L: velocity mapping, 1.5 m/s at 20 deg", lo=0.0)
     v_max: float = param(1.5, "m/s", "L: saturation of the velocity mapping", lo=0.0)
     v_tau: float = param(0.25, "s", "S: low-pass of the velocity mapping", lo=1e-3)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import subprocess
-from dataclasses import astuple, fields
+from dataclasses import astuple, dataclass, fields
 from importlib.metadata import version
 from pathlib import Path
 from typing import Any
@@ -101,70 +101,40 @@ def dataset_is_finalized(root: Path) -> bool:
     return any((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
 
 
-class TeleopRecorder(gym.Wrapper):
-    """Logs every step of every episode of a teleop environment to a LeRobot dataset.
+@dataclass
+class RecordedEpisode:
+    """One finished episode as dataset frames, with what its metadata line needs."""
 
-    ``resume=True`` appends to the dataset at ``root`` (LeRobot's ``resume``), else ``root`` must
-    not exist. ``only_success`` drops episodes that did not succeed. ``video`` names cameras to
-    record (``"fpv"``, ``"tracking"``) at ``video_size`` (height, width). ``pilot`` and
-    ``env_kwargs`` are written to the per-episode metadata.
-    """
+    frames: list[dict[str, Any]]
+    metrics: dict[str, float]
+    seed: int | None
+    options: dict | None
+    pilot: dict[str, Any]
 
-    def __init__(
-        self,
-        env: gym.Env,
-        root: str | Path,
-        *,
-        repo_id: str | None = None,
-        resume: bool = False,
-        only_success: bool = False,
-        video: tuple[str, ...] = (),
-        video_size: tuple[int, int] = (96, 128),
-        pilot: dict[str, Any] | None = None,
-        env_kwargs: dict[str, Any] | None = None,
-    ) -> None:
+
+class EpisodeLogger(gym.Wrapper):
+    """Turns every step of a teleop environment into a dataset frame and, when an episode ends,
+    passes it as a :class:`RecordedEpisode` to :meth:`on_episode` (and keeps it in ``last``).
+
+    ``video`` names cameras to render (``"fpv"``, ``"tracking"``) at ``video_size`` (height,
+    width); ``pilot`` describes the pilot for the metadata (settable per episode)."""
+
+    def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
+                 pilot: dict[str, Any] | None = None) -> None:  # fmt: skip
         super().__init__(env)
-        from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
         u = env.unwrapped
-        self.root = Path(root)
-        self.repo_id = repo_id or f"local/{self.root.name}"
-        self.only_success = only_success
         self.video = tuple(video)
         self.pilot_info = pilot or {}
-        self.env_kwargs = env_kwargs or {}
-        self.env_id = env.spec.id if env.spec is not None else f"teleop/{u.task_name}-{u.mapping_name}-v0"
         self.task_text = f"{u.task_name} with the {u.mapping_name} mapping"
         self._features = features(env, self.video, video_size)
-        if resume:
-            if not dataset_is_finalized(self.root):
-                raise ValueError(
-                    f"cannot resume {self.root}: it was never finalized (the recorder was killed). "
-                    "LeRobot writes the episode index and closes its data files only in finalize(), "
-                    "so none of its frames can be read back; only the per-episode metadata in "
-                    f"{SIDECAR} survives. Record it again with --force."
-                )
-            self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
-        else:
-            if self.root.exists():
-                raise ValueError(f"dataset folder {self.root} already exists")
-            fps = round(1.0 / u.dt)
-            self.dataset = LeRobotDataset.create(
-                self.repo_id, fps=fps, features=self._features, root=self.root, robot_type="satyrr",
-                use_videos=bool(self.video),
-            )  # fmt: skip
         self._renderers = {cam: mujoco.Renderer(u.model, *video_size) for cam in self.video}
         self._state = np.empty(mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
         self._obs: np.ndarray | None = None
-        self._frames = 0
-        self._seed: int | None = None
-        self._closed = False
+        self._frames: list[dict[str, Any]] = []
+        self.last: RecordedEpisode | None = None
 
-    # --- Gymnasium -----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        if self._frames:  # an episode left unfinished: drop it rather than save half of it
-            self.dataset.clear_episode_buffer()
-            self._frames = 0
+        self._frames = []  # an episode left unfinished is dropped rather than saved in part
         obs, info = self.env.reset(seed=seed, options=options)
         self._obs, self._seed, self._options = obs, seed, options
         return obs, info
@@ -178,33 +148,24 @@ class TeleopRecorder(gym.Wrapper):
         frame["next.reward"] = np.array([reward], dtype=np.float32)
         frame["next.done"] = np.array([done])
         frame["next.success"] = np.array([bool(info["is_success"])])
-        self.dataset.add_frame(frame)
-        self._frames += 1
+        self._frames.append(frame)
         self._obs = obs
         if done:
-            self._end_episode(info)
+            metrics = info.get("episode_metrics") or self.env.unwrapped.episode_metrics()
+            self.last = RecordedEpisode(self._frames, metrics, self._seed, self._options, self.pilot_info)
+            self._frames = []
+            self.on_episode(self.last)
         return obs, reward, terminated, truncated, info
 
+    def on_episode(self, episode: RecordedEpisode) -> None:
+        """Called with every finished episode."""
+
     def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        try:
-            if self._frames:
-                self.dataset.clear_episode_buffer()
-            self.dataset.finalize()
-        finally:
-            for r in self._renderers.values():
-                r.close()
-            self.env.close()
+        for r in self._renderers.values():
+            r.close()
+        self._renderers = {}
+        self.env.close()
 
-    def __enter__(self) -> TeleopRecorder:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    # --- internals -------------------------------------------------------------------------------
     def _frame(self, obs: np.ndarray, action: np.ndarray) -> dict[str, Any]:
         u = self.env.unwrapped
         sim, task = u.sim, u.task
@@ -232,27 +193,114 @@ class TeleopRecorder(gym.Wrapper):
             frame[f"observation.images.{cam}"] = renderer.render()
         return frame
 
-    def _end_episode(self, info: dict[str, Any]) -> None:
-        metrics = info.get("episode_metrics") or self.env.unwrapped.episode_metrics()
-        self._frames = 0
-        if self.only_success and not metrics["success"]:
-            self.dataset.clear_episode_buffer()
-            return
+
+def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, video: tuple[str, ...] = (),
+                    video_size: tuple[int, int] = (96, 128)) -> RecordedEpisode:  # fmt: skip
+    """One episode of a pilot, as frames: the job ``teleop-record`` runs in its workers."""
+    import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
+    from agents.factory import make_pilot
+
+    logger = EpisodeLogger(gym.make(env_id, **env_kwargs), video=video, video_size=video_size)
+    try:
+        pilot, logger.pilot_info = make_pilot(pilot_spec, logger, seed)
+        obs, _ = logger.reset(seed=seed)
+        while logger.last is None:
+            obs = logger.step(pilot.act(obs))[0]
+        return logger.last
+    finally:
+        logger.close()
+
+
+class TeleopRecorder(EpisodeLogger):
+    """Logs every step of every episode of a teleop environment to a LeRobot dataset.
+
+    ``resume=True`` appends to the dataset at ``root`` (LeRobot's ``resume``), else ``root`` must
+    not exist. ``only_success`` drops episodes that did not succeed. ``video``, ``video_size`` and
+    ``pilot`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the per-episode metadata.
+    :meth:`write` also saves episodes collected elsewhere (by :func:`collect_episode` in workers).
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        root: str | Path,
+        *,
+        repo_id: str | None = None,
+        resume: bool = False,
+        only_success: bool = False,
+        video: tuple[str, ...] = (),
+        video_size: tuple[int, int] = (96, 128),
+        pilot: dict[str, Any] | None = None,
+        env_kwargs: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(env, video=video, video_size=video_size, pilot=pilot)
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+        u = env.unwrapped
+        self.root = Path(root)
+        self.repo_id = repo_id or f"local/{self.root.name}"
+        self.only_success = only_success
+        self.env_kwargs = env_kwargs or {}
+        self.env_id = env.spec.id if env.spec is not None else f"teleop/{u.task_name}-{u.mapping_name}-v0"
+        self._closed = False
+        if resume:
+            if not dataset_is_finalized(self.root):
+                raise ValueError(
+                    f"cannot resume {self.root}: it was never finalized (the recorder was killed). "
+                    "LeRobot writes the episode index and closes its data files only in finalize(), "
+                    "so none of its frames can be read back; only the per-episode metadata in "
+                    f"{SIDECAR} survives. Record it again with --force."
+                )
+            self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
+        else:
+            if self.root.exists():
+                raise ValueError(f"dataset folder {self.root} already exists")
+            fps = round(1.0 / u.dt)
+            self.dataset = LeRobotDataset.create(
+                self.repo_id, fps=fps, features=self._features, root=self.root, robot_type="satyrr",
+                use_videos=bool(self.video),
+            )  # fmt: skip
+
+    def on_episode(self, episode: RecordedEpisode) -> None:
+        self.write(episode)
+
+    def write(self, episode: RecordedEpisode) -> bool:
+        """Save an episode (unless ``only_success`` and it failed); returns whether it was saved."""
+        if self.only_success and not episode.metrics["success"]:
+            return False
         index = self.dataset.num_episodes
+        for frame in episode.frames:
+            self.dataset.add_frame(frame)
         self.dataset.save_episode()
         line = {
             "episode_index": index,
             "env_id": self.env_id,
             "env_kwargs": self.env_kwargs,
-            "seed": self._seed,
-            "reset_options": self._options,
-            "pilot": self.pilot_info,
-            "episode_metrics": {k: (None if not np.isfinite(v) else v) for k, v in metrics.items()},
+            "seed": episode.seed,
+            "reset_options": episode.options,
+            "pilot": episode.pilot,
+            "episode_metrics": {k: (None if not np.isfinite(v) else v) for k, v in episode.metrics.items()},
             "versions": versions(),
             "git_commit": git_commit(),
         }
         with open(self.root / SIDECAR, "a") as f:
             f.write(json.dumps(line) + "\n")
+        return True
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self.dataset.finalize()
+        finally:
+            super().close()
+
+    def __enter__(self) -> TeleopRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def read_sidecar(root: str | Path) -> list[dict[str, Any]]:

@@ -15,7 +15,7 @@ import math
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
+from teleop_env import parallel
 
 PLOT_METRICS = (
     ("success", "success rate", 1.0),
@@ -102,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", type=int, default=5, help="episodes per mapping and pilot")
     p.add_argument("--out", default="out/compare", help="folder for the table, CSV and plots")
     p.add_argument("--no-progress", action="store_true")
+    parallel.add_arguments(p)
     args = p.parse_args(argv)
     from teleop_env.evaluation import markdown_table, rows, run_episode, write_csv
     from teleop_env.mappings import MAPPINGS
@@ -117,17 +118,18 @@ def main(argv: list[str] | None = None) -> int:
         if args.seeds < 1:
             raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
         pilots = args.pilots.split(",")
-        jobs = [(m, pl, s) for m in mappings for pl in pilots for s in range(args.seeds)]
+        # The first pilot's first episode on each mapping keeps its trace, for the plots.
+        jobs = [
+            (f"teleop/{args.task}-{m}-v0", pl, s, None, s == 0 and pl == pilots[0])
+            for m in mappings for pl in pilots for s in range(args.seeds)
+        ]  # fmt: skip
         results: dict = {}
         traces: dict = {}
-        for mapping, pilot, seed in tqdm(
-            jobs, desc="teleop-compare", unit="episode", disable=args.no_progress
-        ):
-            env_id = f"teleop/{args.task}-{mapping}-v0"
-            ep = run_episode(env_id, pilot, seed, trace=seed == 0 and pilot == pilots[0])
-            results.setdefault((env_id, pilot), []).append(ep)
+        for ep in parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray,
+                                desc="teleop-compare", progress=not args.no_progress):  # fmt: skip
+            results.setdefault((ep.env_id, ep.pilot), []).append(ep)
             if ep.trace:
-                traces[mapping] = ep
+                traces[ep.env_id.split("-")[1]] = ep
     except ValueError as err:
         print(f"teleop-compare: {err}", file=sys.stderr)
         return 2

@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
+from teleop_env import parallel
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -27,6 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--out", default="out/eval", help="folder for eval.csv and eval.json")
     p.add_argument("--no-progress", action="store_true")
+    parallel.add_arguments(p)
     args = p.parse_args(argv)
     try:
         import teleop_env
@@ -39,10 +40,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.seeds < 1:
             raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
-        jobs = [(e, pl, args.seed + k) for e in envs for pl in pilots for k in range(args.seeds)]
+        jobs = [(e, pl, args.seed + k, kwargs) for e in envs for pl in pilots for k in range(args.seeds)]
         results: dict = {}
-        for env_id, pilot, seed in tqdm(jobs, desc="teleop-eval", unit="episode", disable=args.no_progress):
-            results.setdefault((env_id, pilot), []).append(run_episode(env_id, pilot, seed, kwargs))
+        for ep in parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-eval",
+                                progress=not args.no_progress):  # fmt: skip
+            results.setdefault((ep.env_id, ep.pilot), []).append(ep)
     except (ValueError, TypeError, json.JSONDecodeError) as err:
         print(f"teleop-eval: {err}", file=sys.stderr)
         return 2

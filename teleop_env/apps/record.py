@@ -15,44 +15,42 @@ import shutil
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
-
-from agents.factory import make_pilot
+from agents.factory import PILOT_KINDS
+from teleop_env import parallel
 
 
 def record(args: argparse.Namespace) -> int:
     import gymnasium as gym
 
     import teleop_env
-    from teleop_env.recording import TeleopRecorder, read_sidecar
+    from teleop_env.recording import TeleopRecorder, collect_episode, read_sidecar
 
     if args.env not in teleop_env.ENV_IDS:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
     if args.episodes < 1:
         raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
+    kind = args.pilot.partition(":")[0]
+    if kind not in PILOT_KINDS:
+        raise ValueError(f"--pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {args.pilot!r}")
     out = Path(args.out)
     if out.exists() and not (args.resume or args.force):
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
     if args.force and out.exists():
         shutil.rmtree(out)
     kwargs = json.loads(args.kwargs) if args.kwargs else {}
-    env = gym.make(args.env, **kwargs)
     first = len(read_sidecar(out)) if args.resume and out.exists() else 0
+    # Episodes run in the workers (or here); this process alone writes the dataset, in seed order.
     recorder = TeleopRecorder(
-        env, out, resume=args.resume and out.exists(), only_success=args.only_success,
-        video=tuple(args.video), env_kwargs=kwargs,
+        gym.make(args.env, **kwargs), out, resume=args.resume and out.exists(),
+        only_success=args.only_success, video=tuple(args.video), env_kwargs=kwargs,
     )  # fmt: skip
+    video = tuple(args.video)
+    jobs = [(args.env, kwargs, args.pilot, args.seed + first + k, video) for k in range(args.episodes)]
     saved = 0
     try:
-        for k in tqdm(range(args.episodes), desc="teleop-record", unit="episode", disable=args.no_progress):
-            seed = args.seed + first + k
-            pilot, recorder.pilot_info = make_pilot(args.pilot, env, seed)
-            obs, _ = recorder.reset(seed=seed)
-            while True:
-                obs, _, terminated, truncated, info = recorder.step(pilot.act(obs))
-                if terminated or truncated:
-                    break
-            saved += bool(info["is_success"]) or not args.only_success
+        for episode in parallel.imap(collect_episode, jobs, workers=args.workers, ray=args.ray,
+                                     desc="teleop-record", progress=not args.no_progress):  # fmt: skip
+            saved += recorder.write(episode)
     except KeyboardInterrupt:
         print("teleop-record: interrupted; keeping the completed episodes", file=sys.stderr)
         return 130
@@ -82,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     group.add_argument("--resume", action="store_true", help="append to an existing dataset")
     group.add_argument("--force", action="store_true", help="replace an existing dataset")
     p.add_argument("--no-progress", action="store_true")
+    parallel.add_arguments(p)
     args = p.parse_args(argv)
     try:
         return record(args)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import bisect
+import functools
 
 import numpy as np
 import scipy.linalg
@@ -25,15 +26,7 @@ class GainSchedule:
     """
 
     def __init__(self, robot: RobotParams, control: ControlParams) -> None:
-        self.heights = [float(h) for h in control.gain_grid]
-        Q = np.diag(control.lqr_Q)
-        R = np.array([[control.lqr_R]])
-        self.K = []
-        self.k_fl = []
-        for h in self.heights:
-            pc = pendulum(robot, h)
-            self.K.append([float(k) for k in lqr(pc.A(), pc.B(), Q, R)[0]])
-            self.k_fl.append(pc.leg_force_cancellation())
+        self.heights, self.K, self.k_fl = _design(robot, control)
 
     def _bracket(self, h_R: float) -> tuple[int, float]:
         hs = self.heights
@@ -50,3 +43,16 @@ class GainSchedule:
         K0, K1 = self.K[i], self.K[i + 1]
         K = [k0 + w * (k1 - k0) for k0, k1 in zip(K0, K1, strict=True)]
         return K, self.k_fl[i] + w * (self.k_fl[i + 1] - self.k_fl[i])
+
+
+@functools.cache  # the parameters are frozen dataclasses: every environment with them shares one design
+def _design(robot: RobotParams, control: ControlParams) -> tuple[list[float], list[list[float]], list[float]]:
+    heights = [float(h) for h in control.gain_grid]
+    Q = np.diag(control.lqr_Q)
+    R = np.array([[control.lqr_R]])
+    K, k_fl = [], []
+    for h in heights:
+        pc = pendulum(robot, h)
+        K.append([float(k) for k in lqr(pc.A(), pc.B(), Q, R)[0]])
+        k_fl.append(pc.leg_force_cancellation())
+    return heights, K, k_fl

@@ -1,0 +1,124 @@
+"""What a learned pilot acts with, and the postural reflex that holds a pilot's body up.
+
+A person in the HMI does not balance their own body by deliberate choice: a postural reflex moves
+their centre of pressure to hold the lean they intend. :func:`cop_reflex` is that reflex (the
+scripted pilot's too). :class:`PilotActions` lets a learned pilot act as a person does, choosing the
+lean (``theta_tgt``) and leaving the centre of pressure to the reflex, and holds the HMI fields a
+task does not need learnt at fixed values (in Carry the box is already held: arms and grip stay).
+A task's training config (``teleop_env/tasks/configs``) says which: ``"pilot_actions": {"reflex":
+true, "fixed": {"grip": 1.0, ...}}``. :class:`PilotActionWrapper` trains with it, and a trained
+pilot's ``act`` applies it again.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from teleop_env.params import G
+from teleop_env.spaces import action_fields
+
+REFLEX_KP, REFLEX_KD = 0.5, 1.5  # lean and lean-rate gains: stable with up to ~100 ms of delay
+
+
+def cop_reflex(
+    theta_H: float, theta_H_dot: float, h_H: float, F: float, theta_tgt: float, m_H: float
+) -> float:
+    """The centre of pressure (m) that holds the lean at ``theta_tgt`` against the force F (N):
+
+    p_H = h_H [theta_H + F / (m_H g) + k_p (theta_H - theta_tgt) + k_d theta_H_dot / omega_H]."""
+    omega = math.sqrt(G / h_H)
+    return h_H * (
+        theta_H + F / (m_H * G) + REFLEX_KP * (theta_H - theta_tgt) + REFLEX_KD * theta_H_dot / omega
+    )
+
+
+class PilotActions:
+    """Turns a learned pilot's action into the normalised HMI command, given the observation.
+
+    The action has the HMI fields that are not ``fixed`` (physical values by field name), with the
+    centre of pressure ``p_H`` replaced by the intended lean ``theta_tgt`` (normalised to the lean
+    workspace) when ``reflex``; the reflex feels the haptic force through a ``force_tau`` low-pass."""
+
+    def __init__(self, env: gym.Env, fixed: dict[str, float] | None = None, reflex: bool = False,
+                 force_tau: float = 0.3) -> None:  # fmt: skip
+        u = env.unwrapped
+        fields = action_fields(u.pilot_params)
+        names = [f.name for f in fields]
+        fixed = dict(fixed or {})
+        unknown = sorted(set(fixed) - set(names))
+        if unknown:
+            raise ValueError(f"fixed actions {unknown} are not action fields; they are {names}")
+        if reflex and "p_H" in fixed:
+            raise ValueError("the reflex sets p_H: it cannot also be fixed")
+        self.low = np.array([f.low for f in fields])
+        self.span = np.array([f.high - f.low for f in fields])
+        self.full = np.zeros(len(fields))
+        for i, f in enumerate(fields):
+            if f.name in fixed:
+                value = float(fixed[f.name])
+                if not f.low <= value <= f.high:
+                    raise ValueError(f"fixed {f.name} = {value} is outside [{f.low}, {f.high}] {f.unit}")
+                self.full[i] = 2.0 * (value - f.low) / (f.high - f.low) - 1.0
+        self.free = np.array([i for i, n in enumerate(names) if n not in fixed], dtype=int)
+        self.reflex = bool(reflex)
+        self.names = ["theta_tgt" if self.reflex and names[i] == "p_H" else names[i] for i in self.free]
+        self.space = gym.spaces.Box(-1.0, 1.0, shape=(len(self.free),), dtype=np.float32)
+        self.lean_limit, self.m_H, self.force_tau, self.dt = (
+            u.pilot_params.lean_limit,
+            u.pilot_params.m_H,
+            force_tau,
+            u.dt,
+        )
+        self.obs_index = {n: i for i, n in enumerate(u.observation_names)}
+        self.reset()
+
+    def reset(self) -> None:
+        self.F_slow: float | None = None
+
+    def __call__(self, action: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        full = self.full.copy()
+        full[self.free] = np.clip(action, -1.0, 1.0)
+        if self.reflex:
+            o = {n: float(obs[i]) for n, i in self.obs_index.items()}
+            F = o["F_hmi"]
+            self.F_slow = (
+                F if self.F_slow is None else self.F_slow + self.dt / self.force_tau * (F - self.F_slow)
+            )
+            theta_tgt = full[0] * self.lean_limit
+            p_H = cop_reflex(o["theta_H"], o["theta_H_dot"], o["h_H"], self.F_slow, theta_tgt, self.m_H)
+            full[0] = np.clip(2.0 * (p_H - self.low[0]) / self.span[0] - 1.0, -1.0, 1.0)
+        return full.astype(np.float32)
+
+    @classmethod
+    def from_config(cls, env: gym.Env, config: dict[str, Any] | None) -> PilotActions | None:
+        """The pilot actions a training config's ``"pilot_actions"`` entry describes (None: none)."""
+        if not config:
+            return None
+        return cls(env, fixed=config.get("fixed"), reflex=bool(config.get("reflex", False)))
+
+
+class PilotActionWrapper(gym.Wrapper):
+    """An environment that takes a learned pilot's action (see :class:`PilotActions`)."""
+
+    def __init__(self, env: gym.Env, actions: PilotActions) -> None:
+        super().__init__(env)
+        self.actions = actions
+        self.action_space = actions.space
+        self._obs: np.ndarray | None = None
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self.actions.reset()
+        self._obs = obs
+        return obs, info
+
+    def step(self, action):
+        if self._obs is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        result = self.env.step(self.actions(action, self._obs))
+        self._obs = result[0]
+        return result

@@ -1,0 +1,95 @@
+"""Run independent episodes in this process, in local worker processes, or as Ray tasks.
+
+Every job is a call ``fn(*args)`` of a module-level function; results come back in the order of the
+jobs whatever the backend, so that a parallel run equals a serial one for the same seeds. At most
+two jobs per worker are in flight, which bounds the memory taken by results waiting their turn.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+from tqdm import tqdm
+
+LOCAL_RAY = "local"
+"""``--ray`` without an address: start a Ray instance on this machine."""
+
+
+def add_arguments(parser) -> None:
+    """The ``--workers`` and ``--ray`` options of the command-line tools."""
+    parser.add_argument("--workers", type=int, default=1, help="local worker processes (default: 1)")
+    parser.add_argument(
+        "--ray", nargs="?", const=LOCAL_RAY, default=None, metavar="ADDRESS",
+        help="run episodes as Ray tasks on the cluster at ADDRESS (a local Ray without one); "
+        "needs the 'ray' extra, and teleop-env installed on every node",
+    )  # fmt: skip
+
+
+def imap(fn: Callable[..., Any], jobs: Iterable[tuple], *, workers: int = 1, ray: str | None = None,
+         desc: str = "", progress: bool = True) -> Iterator[Any]:  # fmt: skip
+    """``fn(*job)`` for each job, in order, with a progress bar over the jobs."""
+    jobs = list(jobs)
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    bar = tqdm(total=len(jobs), desc=desc, unit="episode", disable=not progress)
+    if ray is not None:
+        results = _ray_imap(fn, jobs, ray, workers)
+    elif workers == 1:
+        results = (fn(*job) for job in jobs)
+    else:
+        results = _pool_imap(fn, jobs, workers)
+    try:
+        for result in results:
+            bar.update()
+            yield result
+    finally:
+        bar.close()
+        results.close()
+
+
+def _bounded(submit: Callable[[tuple], Any], wait: Callable[[Any], Any], jobs: list[tuple],
+             in_flight: int) -> Iterator[Any]:  # fmt: skip
+    pending: deque = deque()
+    todo = iter(jobs)
+    for job in todo:
+        pending.append(submit(job))
+        if len(pending) >= in_flight:
+            break
+    while pending:
+        result = wait(pending.popleft())
+        for job in todo:
+            pending.append(submit(job))
+            break
+        yield result
+
+
+def _pool_imap(fn: Callable[..., Any], jobs: list[tuple], workers: int) -> Iterator[Any]:
+    # spawn, not fork: the parent may hold torch threads and OpenGL contexts a fork would copy.
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+        try:
+            yield from _bounded(lambda job: pool.submit(fn, *job), lambda f: f.result(), jobs, 2 * workers)
+        finally:
+            pool.shutdown(cancel_futures=True)
+
+
+def _ray_imap(fn: Callable[..., Any], jobs: list[tuple], address: str, workers: int) -> Iterator[Any]:
+    try:
+        import ray
+    except ImportError as err:
+        raise ValueError("--ray needs Ray: pip install 'teleop-env[ray]'") from err
+    started = not ray.is_initialized()
+    if started:
+        ray.init(address=None if address == LOCAL_RAY else address, include_dashboard=False,
+                 log_to_driver=False)  # fmt: skip
+    remote = ray.remote(fn)
+    in_flight = 2 * max(workers, int(ray.cluster_resources().get("CPU", 1)))
+    try:
+        yield from _bounded(lambda job: remote.remote(*job), ray.get, jobs, in_flight)
+    finally:
+        if started:
+            ray.shutdown()
