@@ -79,12 +79,16 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
               progress: bool = True) -> Path:  # fmt: skip
     """Train a stable-baselines3 pilot with the task's config; returns the output folder."""
     import stable_baselines3 as sb3
+    import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
     if algo not in ("PPO", "SAC"):
         raise ValueError(f"algo must be PPO or SAC, got {algo!r}")
+    # A small MLP gains nothing from more threads, and idle torch threads spin on the cores
+    # the environment workers need (measured: the workers got a third of a core each).
+    torch.set_num_threads(1)
     config = default_config(env_id, algo)
     steps = int(steps or config.pop("total_timesteps", 1_000_000))
     config.pop("total_timesteps", None)

@@ -40,6 +40,9 @@ FALL_PITCH = math.radians(45.0)  # rad, |theta_R| beyond this is a fall (issue 3
 REWARD_WEIGHTS = {
     "progress": 10.0,  # per metre of distance to the goal closed
     "success": 10.0,  # once, when the task succeeds
+    # Per step within the goal's tolerances: the hold before success pays as it builds up, so
+    # that holding still is learnt from partial holds, not from the rare complete one.
+    "hold": 0.2,
     # Failures cost more than any progress can earn (a task's distance is at most about 3 m), so
     # that throwing the robot or the object at the goal never pays.
     "fall": -40.0,  # once, when the robot falls
@@ -235,7 +238,8 @@ class TeleopEnv(gym.Env):
         self._fell = self._fell or unstable or tipped or torso_down
         self._dropped = self._dropped or obj_down
         t = self._steps * self.dt
-        if self.task.satisfied(self._grasped) and not (self._fell or self._dropped):
+        holding = self.task.satisfied(self._grasped) and not (self._fell or self._dropped)
+        if holding:
             if self._success_since is None:
                 self._success_since = t
             if t - self._success_since >= self.task.success_hold - 1e-9 and self._success_time is None:
@@ -248,11 +252,10 @@ class TeleopEnv(gym.Env):
         terms = {
             "progress": REWARD_WEIGHTS["progress"] * (self._dist - dist),
             "success": REWARD_WEIGHTS["success"] * success,
+            "hold": REWARD_WEIGHTS["hold"] * holding,
             "fall": REWARD_WEIGHTS["fall"] * self._fell,
             "drop": REWARD_WEIGHTS["drop"] * self._dropped,
-            "effort": REWARD_WEIGHTS["effort"] * (F_sq / n) / self.hmi_params.F_max**2
-            if self.hmi_params.F_max > 0
-            else 0.0,
+            "effort": REWARD_WEIGHTS["effort"] * (F_sq / n) / self.hmi_params.F_max**2,
         }
         self._dist = dist
         reward = float(sum(terms.values()))
@@ -470,6 +473,7 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
     Rewards (``info["reward_terms"]``, their sum is the reward)
         progress  {REWARD_WEIGHTS["progress"]} per metre of the task's distance to its goal closed
         success   {REWARD_WEIGHTS["success"]} once when the task succeeds
+        hold      {REWARD_WEIGHTS["hold"]} per step within the goal's tolerances (the hold before success)
         fall      {REWARD_WEIGHTS["fall"]} when the robot falls (|theta_R| > 45 deg or torso on the floor)
         drop      {REWARD_WEIGHTS["drop"]} when the object touches the floor
         effort    {REWARD_WEIGHTS["effort"]} x mean (F_HMI / F_max)^2 over the step: the pilot's effort

@@ -89,7 +89,7 @@ class SensorReader:
         self.body = BodyModel(robot)
 
     def read(self, sensordata, state: RobotState) -> RobotState:
-        s = sensordata
+        s = sensordata.tolist()  # Python floats: numpy scalars would slow every operation below
         w, x, y, z = s[self.quat], s[self.quat + 1], s[self.quat + 2], s[self.quat + 3]
         theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - x * z))))
         theta_dot = s[self.gyro + 1]
@@ -132,6 +132,11 @@ class WholeBodyController:
         # Derived constants as plain floats: the loop runs at 1 kHz.
         self._m_on_legs = robot.m_torso + 2 * robot.m_arm
         self._F_leg_max = robot.leg_force_limit
+        L1, L2 = robot.L_1, robot.L_2
+        # Gravity torques: the links' own (N m per unit sine) and per kg held in a hand.
+        self._g_fore = G * robot.m_forearm * L2 / 2
+        self._g_sh = G * (robot.m_upper_arm * L1 / 2 + robot.m_forearm * L1)
+        self._g_fore_kg, self._g_sh_kg = G * L2, G * L1
         self.reset()
 
     def reset(self, h_R: float | None = None) -> None:
@@ -225,12 +230,12 @@ class WholeBodyController:
         grip = min(max(cmd.grip, 0.0), 1.0)
         roll_des = c.roll_open + grip * (c.roll_squeeze - c.roll_open)
         roll_floor = -max(c.squeeze_torque * grip, 1.0)
-        L1, L2 = p.L_1, p.L_2
+        k_fore = self._g_fore + m_o * self._g_fore_kg
+        k_sh = self._g_sh + m_o * self._g_sh_kg
         for k in (0, 3):
             a1 = s.theta_R + ap[k]
-            a12 = a1 + ap[k + 2]
-            g_fore = G * (p.m_forearm * L2 / 2 + m_o * L2) * math.sin(a12)
-            g_sh = G * (p.m_upper_arm * L1 / 2 + (p.m_forearm + m_o) * L1) * math.sin(a1) + g_fore
+            g_fore = k_fore * math.sin(a1 + ap[k + 2])
+            g_sh = k_sh * math.sin(a1) + g_fore
             t1 = c.arm_kp * (phi_1_des - ap[k]) - c.arm_kd * av[k] - g_sh
             t2 = c.arm_kp * (phi_2_des - ap[k + 2]) - c.arm_kd * av[k + 2] - g_fore
             tr_ = c.roll_kp * (roll_des - ap[k + 1]) - c.roll_kd * av[k + 1]

@@ -72,7 +72,7 @@ def test_info_holds_the_contract_and_reward_is_the_sum_of_its_terms():
     _, reward, _, _, info = env.step(np.zeros(env.action_space.shape))
     assert set(CONTRACT_INFO_KEYS) <= set(info)
     assert reward == pytest.approx(sum(info["reward_terms"].values()))
-    assert set(info["reward_terms"]) == {"progress", "success", "fall", "drop", "effort"}
+    assert set(info["reward_terms"]) == {"progress", "success", "hold", "fall", "drop", "effort"}
 
 
 def test_bad_actions():

@@ -1,0 +1,48 @@
+"""What learned pilots act with: the postural reflex holds the lean they choose, fixed fields stay."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.pilot_actions import PilotActions, PilotActionWrapper
+
+
+def _wrapped(fixed=None, reflex=True):
+    env = gym.make("teleop/Carry-Velocity-v0")
+    return PilotActionWrapper(env, PilotActions(env, fixed=fixed, reflex=reflex))
+
+
+def test_the_reflex_holds_the_chosen_lean():
+    env = _wrapped({"grip": 1.0, "phi_1": 2.0, "phi_2": -0.8})
+    assert env.actions.names == ["theta_tgt", "h_H", "trigger_right", "trigger_left"]
+    env.reset(seed=0)
+    limit = env.unwrapped.pilot_params.lean_limit
+    target = 0.25  # of the workspace: 5 deg
+    for _ in range(150):  # 3 s
+        _, _, terminated, _, info = env.step(np.array([target, 0.0, 0.0, 1.0], dtype=np.float32))
+        assert not terminated
+    assert info["theta_H"] == pytest.approx(target * limit, abs=math.radians(0.3))
+    assert info["x_R_dot"] > 0.2  # and the Velocity mapping drives the robot forward
+
+
+def test_fixed_fields_are_held():
+    env = _wrapped({"grip": 1.0, "phi_1": 2.0}, reflex=False)
+    env.reset(seed=0)
+    full = env.actions(np.zeros(5), np.zeros(env.observation_space.shape))
+    p = env.unwrapped.pilot_params
+    lo, hi = p.phi_1_H_range
+    assert full[4] == 1.0 and full[2] == pytest.approx(2 * (2.0 - lo) / (hi - lo) - 1)
+
+
+def test_bad_pilot_actions_name_themselves():
+    env = gym.make("teleop/Carry-DCM-v0")
+    with pytest.raises(ValueError, match="'elbow'"):
+        PilotActions(env, fixed={"elbow": 0.0})
+    with pytest.raises(ValueError, match=r"grip = 3\.0 is outside"):
+        PilotActions(env, fixed={"grip": 3.0})
+    with pytest.raises(ValueError, match="reflex sets p_H"):
+        PilotActions(env, fixed={"p_H": 0.0}, reflex=True)
