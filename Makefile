@@ -12,8 +12,11 @@ $(STAMP): pyproject.toml
 	$(VENV)/bin/python -m pip install --quiet -e '.[dev,ray]'
 	touch $@
 
+# The main job, short: every mapping of Carry with the scripted expert and novice; it prints the
+# table and where it wrote it and the plots (out/compare).
 demo: $(STAMP)
-	$(VENV)/bin/teleop-demo
+	MUJOCO_GL=egl HF_HUB_OFFLINE=1 $(VENV)/bin/teleop-compare --task Carry \
+	  --pilots scripted:expert,scripted:novice --seeds 3 --workers 2 --out out/compare
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .

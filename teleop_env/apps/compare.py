@@ -92,12 +92,22 @@ def plot_bars(table: list[dict], out: Path) -> Path:
     return path
 
 
+def resolve(pilot: str, task: str, mapping: str) -> str:
+    """A pilot spec for one mapping: ``{task}`` and ``{mapping}`` become their lower-case names, so
+    that ``sb3:agents/zoo/ppo_{task}_{mapping}`` names the PPO pilot trained on each mapping."""
+    return pilot.replace("{task}", task.lower()).replace("{mapping}", mapping.lower())
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="teleop-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     p.add_argument("--task", default="Carry", help="task to compare the mappings on (default: %(default)s)")
-    p.add_argument("--pilots", default="scripted:expert", help="comma-separated pilots")
+    p.add_argument(
+        "--pilots", default="scripted:expert",
+        help="comma-separated pilots; {task} and {mapping} in a spec become the task's and the mapping's "
+        "lower-case names (e.g. sb3:agents/zoo/ppo_{task}_{mapping})",
+    )  # fmt: skip
     p.add_argument("--mappings", default=None, help="comma-separated mappings (default: all)")
     p.add_argument("--seeds", type=int, default=5, help="episodes per mapping and pilot")
     p.add_argument("--out", default="out/compare", help="folder for the table, CSV and plots")
@@ -106,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     from teleop_env.evaluation import markdown_table, rows, run_episode, write_csv
     from teleop_env.mappings import MAPPINGS
+    from teleop_env.recording import git_commit
     from teleop_env.tasks import TASKS
 
     try:
@@ -120,13 +131,16 @@ def main(argv: list[str] | None = None) -> int:
         pilots = args.pilots.split(",")
         # The first pilot's first episode on each mapping keeps its trace, for the plots.
         jobs = [
-            (f"teleop/{args.task}-{m}-v0", pl, s, None, s == 0 and pl == pilots[0])
+            (f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, None, s == 0 and pl == pilots[0])
             for m in mappings for pl in pilots for s in range(args.seeds)
         ]  # fmt: skip
+        names = [pl for _ in mappings for pl in pilots for _ in range(args.seeds)]
         results: dict = {}
         traces: dict = {}
-        for ep in parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray,
-                                desc="teleop-compare", progress=not args.no_progress):  # fmt: skip
+        episodes = parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray,
+                                 desc="teleop-compare", progress=not args.no_progress)  # fmt: skip
+        for name, ep in zip(names, episodes, strict=True):
+            ep.pilot = name  # a templated pilot is one pilot across the mappings
             results.setdefault((ep.env_id, ep.pilot), []).append(ep)
             if ep.trace:
                 traces[ep.env_id.split("-")[1]] = ep
@@ -137,7 +151,8 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     table = rows(results)
     md = markdown_table(table)
-    (out / "compare.md").write_text(md + "\n")
+    command = " ".join(["teleop-compare", *(sys.argv[1:] if argv is None else argv)])
+    (out / "compare.md").write_text(f"`{command}` at commit {git_commit()}\n\n{md}\n")
     write_csv(table, out / "compare.csv")
     plots = [*plot_traces(traces, out), plot_bars(table, out)]
     print(md)

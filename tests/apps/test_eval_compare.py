@@ -60,3 +60,9 @@ def test_teleop_compare_reproduces_the_paper(tmp_path):
     for name in ("compare.md", "effort_lean.png", "dcm_tracking.png", "metrics.png"):
         assert (out / name).stat().st_size > 0
     assert compare.main(["--task", "Juggle", "--no-progress"]) == 2
+
+
+def test_pilot_templates_name_one_pilot_per_mapping():
+    spec = "sb3:agents/zoo/ppo_{task}_{mapping}"
+    assert compare.resolve(spec, "Carry", "DCM") == "sb3:agents/zoo/ppo_carry_dcm"
+    assert compare.resolve("scripted:expert", "Carry", "DCM") == "scripted:expert"
