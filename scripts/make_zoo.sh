@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Regenerates agents/zoo: a PPO pilot for Carry on each mapping (teleop-train with the task's
+# config, seed 0), keeping what a pilot needs (model.zip, vecnormalize.pkl, meta.json), and
+# evaluates each on 20 seeds. About 15 minutes per mapping on the 2-core development machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+steps=${STEPS:-400000}
+for mapping in ${MAPPINGS:-Velocity DCM Manual Hybrid}; do
+  name=ppo_carry_$(echo "$mapping" | tr '[:upper:]' '[:lower:]')
+  tmp=$(mktemp -d)
+  .venv/bin/teleop-train --env "teleop/Carry-$mapping-v0" --steps "$steps" --seed 0 --out "$tmp/$name"
+  rm -rf "agents/zoo/$name" && mkdir -p "agents/zoo/$name"
+  cp "$tmp/$name"/{model.zip,vecnormalize.pkl,meta.json} "agents/zoo/$name/"
+  rm -rf "$tmp"
+  .venv/bin/teleop-eval --env "teleop/Carry-$mapping-v0" --pilot "sb3:agents/zoo/$name" --seeds 20 \
+    --out "out/zoo_eval/$name" --workers 2 --no-progress
+done
