@@ -76,8 +76,9 @@ class _TqdmCallback(BaseCallback):
 
 def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None = None,
               n_envs: int = 2, seed: int = 0, env_kwargs: dict | None = None,
-              progress: bool = True) -> Path:  # fmt: skip
-    """Train a stable-baselines3 pilot with the task's config; returns the output folder."""
+              progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
+    """Train a stable-baselines3 pilot with the task's config; returns the output folder.
+    ``command`` (the command line that asked for it) goes into ``meta.json``."""
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
@@ -115,7 +116,7 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     model.save(out / "model")
     venv.save(str(out / "vecnormalize.pkl"))
     _meta(out, algo=algo, config=config, total_timesteps=steps, env_id=env_id, env_kwargs=env_kwargs,
-          pilot_actions=actions_config, seed=seed, n_envs=n_envs)  # fmt: skip
+          pilot_actions=actions_config, seed=seed, n_envs=n_envs, command=command)  # fmt: skip
     venv.close()
     return out
 
@@ -169,7 +170,7 @@ def _mlp(n_in: int, n_out: int, hidden: int):
 
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
-             progress: bool = True) -> Path:  # fmt: skip
+             progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes."""
     import torch
@@ -205,7 +206,7 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     torch.save({"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, out / "bc.pt")
     config = {"epochs": epochs, "hidden": hidden, "lr": lr, "batch_size": batch_size}
     _meta(out, algo="BC", config=config, dataset=str(dataset), episodes=episodes, env_id=env_id,
-          seed=seed, final_loss=float(loss))  # fmt: skip
+          seed=seed, final_loss=float(loss), command=command)  # fmt: skip
     return out
 
 

@@ -28,6 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
+    command = " ".join(["teleop-train", *(sys.argv[1:] if argv is None else argv)])
     try:
         import teleop_env
         from agents.learned import train_bc, train_sb3
@@ -38,13 +39,14 @@ def main(argv: list[str] | None = None) -> int:
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
             out = train_bc(args.dataset, args.out, env_id=args.env, epochs=args.epochs, seed=args.seed,
-                           progress=not args.no_progress)  # fmt: skip
+                           progress=not args.no_progress, command=command)  # fmt: skip
         else:
             if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
                 raise ValueError("--n-envs and --steps must be positive")
             kwargs = json.loads(args.kwargs) if args.kwargs else {}
             out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
-                            seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress)  # fmt: skip
+                            seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress,
+                            command=command)  # fmt: skip
     except (ValueError, TypeError, json.JSONDecodeError) as err:
         print(f"teleop-train: {err}", file=sys.stderr)
         return 2

@@ -32,6 +32,8 @@ def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
     assert code == 0
     meta = json.loads((out / "meta.json").read_text())
     assert meta["algo"] == "PPO" and meta["env_id"] == "teleop/Carry-DCM-v0" and meta["seed"] == 0
+    assert meta["command"].startswith("teleop-train --env teleop/Carry-DCM-v0 --steps 2048")
+    assert meta["pilot_actions"]["reflex"]  # Carry's learned pilots choose their lean
     assert meta["config"]["n_steps"] == default_config("teleop/Carry-DCM-v0", "PPO")["n_steps"]
     assert (out / "vecnormalize.pkl").exists()
     _act_a_little(f"sb3:{out}")
