@@ -10,9 +10,19 @@ import gymnasium as gym
 PILOT_KINDS = ("scripted", "replay", "sb3", "bc")
 
 
+def parse_spec(spec: str) -> tuple[str, str]:
+    """(kind, argument) of a pilot spec; ValueError naming it if it is not one."""
+    kind, _, arg = spec.partition(":")
+    if kind not in PILOT_KINDS:
+        raise ValueError(f"pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {spec!r}")
+    if kind in ("replay", "sb3", "bc") and not arg:
+        raise ValueError(f"{kind} pilots need a path: {kind}:PATH, got {spec!r}")
+    return kind, arg
+
+
 def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]:
     """A pilot for ``env`` and its description for metadata."""
-    kind, _, arg = spec.partition(":")
+    kind, arg = parse_spec(spec)
     if kind == "scripted":
         from agents.scripted import ScriptedPilot
 
@@ -21,14 +31,8 @@ def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]
     if kind == "replay":
         from agents.replay import ReplayPilot
 
-        if not arg:
-            raise ValueError("replay pilots need a dataset: replay:PATH")
         return ReplayPilot(arg, episode=seed), {"kind": "replay", "dataset": arg, "episode": seed}
-    if kind in ("sb3", "bc"):
-        from agents.learned import BCPilot, SB3Pilot
+    from agents.learned import BCPilot, SB3Pilot
 
-        if not arg:
-            raise ValueError(f"{kind} pilots need a folder: {kind}:PATH")
-        pilot = SB3Pilot(arg, env) if kind == "sb3" else BCPilot(arg)
-        return pilot, {"kind": kind, "path": arg}
-    raise ValueError(f"pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {spec!r}")
+    pilot = SB3Pilot(arg, env) if kind == "sb3" else BCPilot(arg)
+    return pilot, {"kind": kind, "path": arg}

@@ -24,6 +24,12 @@ from teleop_env.spaces import action_fields
 REFLEX_KP, REFLEX_KD = 0.5, 1.5  # lean and lean-rate gains: stable with up to ~100 ms of delay
 
 
+def felt_force(F_slow: float | None, F: float, dt: float, tau: float) -> float:
+    """The haptic force as a pilot feels it: first-order low-pass with time constant tau (s),
+    starting at the first force felt."""
+    return F if F_slow is None else F_slow + dt / tau * (F - F_slow)
+
+
 def cop_reflex(
     theta_H: float, theta_H_dot: float, h_H: float, F: float, theta_tgt: float, m_H: float
 ) -> float:
@@ -67,13 +73,10 @@ class PilotActions:
         self.reflex = bool(reflex)
         self.names = ["theta_tgt" if self.reflex and names[i] == "p_H" else names[i] for i in self.free]
         self.space = gym.spaces.Box(-1.0, 1.0, shape=(len(self.free),), dtype=np.float32)
-        self.lean_limit, self.m_H, self.force_tau, self.dt = (
-            u.pilot_params.lean_limit,
-            u.pilot_params.m_H,
-            force_tau,
-            u.dt,
-        )
-        self.obs_index = {n: i for i, n in enumerate(u.observation_names)}
+        self.lean_limit, self.m_H = u.pilot_params.lean_limit, u.pilot_params.m_H
+        self.force_tau, self.dt = force_tau, u.dt
+        index = u.observation_names.index
+        self._obs_at = [index(n) for n in ("theta_H", "theta_H_dot", "h_H", "F_hmi")]
         self.reset()
 
     def reset(self) -> None:
@@ -83,13 +86,10 @@ class PilotActions:
         full = self.full.copy()
         full[self.free] = np.clip(action, -1.0, 1.0)
         if self.reflex:
-            o = {n: float(obs[i]) for n, i in self.obs_index.items()}
-            F = o["F_hmi"]
-            self.F_slow = (
-                F if self.F_slow is None else self.F_slow + self.dt / self.force_tau * (F - self.F_slow)
-            )
-            theta_tgt = full[0] * self.lean_limit
-            p_H = cop_reflex(o["theta_H"], o["theta_H_dot"], o["h_H"], self.F_slow, theta_tgt, self.m_H)
+            theta_H, theta_H_dot, h_H, F = (float(obs[i]) for i in self._obs_at)
+            self.F_slow = felt_force(self.F_slow, F, self.dt, self.force_tau)
+            theta_tgt = full[0] * self.lean_limit  # p_H is the first field: the lean takes its place
+            p_H = cop_reflex(theta_H, theta_H_dot, h_H, self.F_slow, theta_tgt, self.m_H)
             full[0] = np.clip(2.0 * (p_H - self.low[0]) / self.span[0] - 1.0, -1.0, 1.0)
         return full.astype(np.float32)
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from agents.pilot_actions import cop_reflex
+from agents.pilot_actions import cop_reflex, felt_force
 from teleop_env.params import G
 
 
@@ -114,9 +114,7 @@ class ScriptedPilot:
     def act(self, obs: np.ndarray) -> np.ndarray:
         o = self._perceive(obs)
         self.t += self.dt
-        if self.F_slow is None:
-            self.F_slow = o["F_hmi"]
-        self.F_slow += self.dt / self.profile.force_tau * (o["F_hmi"] - self.F_slow)
+        self.F_slow = felt_force(self.F_slow, o["F_hmi"], self.dt, self.profile.force_tau)
         plan = self.plan(o)
         p_H = self.balance(o, plan["theta_tgt"])
         plan.setdefault("trigger_right", 1.0 if self.mode == "DCM" and self.mapping == "Hybrid" else 0.0)

@@ -127,7 +127,9 @@ class EpisodeLogger(gym.Wrapper):
         self.pilot_info = pilot or {}
         self.task_text = f"{u.task_name} with the {u.mapping_name} mapping"
         self._features = features(env, self.video, video_size)
-        self._renderers = {cam: mujoco.Renderer(u.model, *video_size) for cam in self.video}
+        self._video_size = video_size
+        self._renderers: dict[str, mujoco.Renderer] = {}  # made at the first frame: a recorder that
+        # only writes episodes collected elsewhere never renders
         self._state = np.empty(mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
         self._obs: np.ndarray | None = None
         self._frames: list[dict[str, Any]] = []
@@ -188,7 +190,10 @@ class EpisodeLogger(gym.Wrapper):
             "mujoco_state": self._state.copy(),
             "task": self.task_text,
         }
-        for cam, renderer in self._renderers.items():
+        for cam in self.video:
+            if cam not in self._renderers:
+                self._renderers[cam] = mujoco.Renderer(m, *self._video_size)
+            renderer = self._renderers[cam]
             renderer.update_scene(d, camera=cam)
             frame[f"observation.images.{cam}"] = renderer.render()
         return frame

@@ -15,7 +15,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from agents.factory import PILOT_KINDS
+from agents.factory import parse_spec
 from teleop_env import parallel
 
 
@@ -29,9 +29,7 @@ def record(args: argparse.Namespace) -> int:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
     if args.episodes < 1:
         raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
-    kind = args.pilot.partition(":")[0]
-    if kind not in PILOT_KINDS:
-        raise ValueError(f"--pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {args.pilot!r}")
+    parse_spec(args.pilot)  # a bad pilot fails here, not in a worker after the dataset exists
     out = Path(args.out)
     if out.exists() and not (args.resume or args.force):
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")

@@ -23,6 +23,7 @@ class GainSchedule:
 
     Heights outside the grid use its end gains (the grid covers the robot's range with margin).
     Lookups return Python floats: they run at 1 kHz, where numpy's call overhead would dominate.
+    ``heights``, ``K`` and ``k_fl`` are tuples: environments with the same parameters share them.
     """
 
     def __init__(self, robot: RobotParams, control: ControlParams) -> None:
@@ -46,13 +47,13 @@ class GainSchedule:
 
 
 @functools.cache  # the parameters are frozen dataclasses: every environment with them shares one design
-def _design(robot: RobotParams, control: ControlParams) -> tuple[list[float], list[list[float]], list[float]]:
-    heights = [float(h) for h in control.gain_grid]
+def _design(robot: RobotParams, control: ControlParams) -> tuple[tuple, tuple, tuple]:
+    heights = tuple(float(h) for h in control.gain_grid)
     Q = np.diag(control.lqr_Q)
     R = np.array([[control.lqr_R]])
     K, k_fl = [], []
     for h in heights:
         pc = pendulum(robot, h)
-        K.append([float(k) for k in lqr(pc.A(), pc.B(), Q, R)[0]])
+        K.append(tuple(float(k) for k in lqr(pc.A(), pc.B(), Q, R)[0]))
         k_fl.append(pc.leg_force_cancellation())
-    return heights, K, k_fl
+    return heights, tuple(K), tuple(k_fl)

@@ -18,7 +18,7 @@ def test_closed_loop_is_stable_on_the_grid_and_between():
     p, c = RobotParams(), ControlParams()
     schedule = GainSchedule(p, c)
     grid = schedule.heights
-    heights = grid + [0.5 * (a + b) for a, b in itertools.pairwise(grid)]
+    heights = [*grid, *(0.5 * (a + b) for a, b in itertools.pairwise(grid))]
     for h in heights:
         A, B = linearisation(p, h)
         K = np.array([schedule.gains(h)[0]])
