@@ -44,6 +44,10 @@ BODY_FIELDS = ("theta_H", "theta_H_dot", "h_H", "p_H", "lean_at_limit")
 """What the pilot senses of their own body, through the postural channel."""
 
 HYBRID_DCM_BEYOND = 0.15  # m: a Hybrid pilot switches to DCM to travel further than this
+LEAN_TRIM_RATE = 0.015  # rad / (m s): how fast a pilot adds lean while short of the goal
+LEAN_TRIM_MAX = 0.008  # rad: at most this much (the heels allow a DCM pilot little lean back to brake)
+LEAN_TRIM_SPEED = 0.05  # m/s: only while the robot is about still,
+LEAN_TRIM_NEAR = 0.3  # m: and near the goal (no wind-up on the way)
 RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
 ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
 ARM_LEVER = 0.3  # m
@@ -99,6 +103,7 @@ class ScriptedPilot:
         self.dz_seen: deque[float] = deque(maxlen=max(2, round(0.3 / self.dt)))
         self.phase = "start"
         self.t = 0.0
+        self.trim = 0.0  # rad, the integral part of a DCM or Manual pilot's lean
 
     # --- perception ---------------------------------------------------------------------------
     def _perceive(self, obs: np.ndarray) -> dict[str, float]:
@@ -162,6 +167,12 @@ class ScriptedPilot:
             theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.75 * self.F_slow / (self.m_H * G)
         else:
             theta = 0.04 * g * dx - 0.10 * g * o["x_R_dot"]
+        # A pilot keeps leaning while the robot stands short of the goal: it stands still at a lean
+        # that is not quite theta_H = 0 (theta* is a model), so proportional leaning alone stalls.
+        if abs(o["x_R_dot"]) < LEAN_TRIM_SPEED and abs(dx) < LEAN_TRIM_NEAR:
+            trim = self.trim + LEAN_TRIM_RATE * g * dx * self.dt
+            self.trim = float(np.clip(trim, -LEAN_TRIM_MAX, LEAN_TRIM_MAX))
+        theta += self.trim
         # Never lean further back than the heels can bring the body back from.
         back = self.p_H_min / o["h_H"] - self.F_slow / (self.m_H * G) + 0.04
         return float(np.clip(theta, max(-0.3, back), 0.3))

@@ -187,14 +187,24 @@ class ControlParams(Validated):
     height_rate: float = param(
         0.12, "m/s", "S: fastest height change; lowest to highest in about 1.3 s", lo=1e-3
     )
-    arm_kp: float = param(40.0, "N m/rad", "model.md §3: arm joint PD", lo=0.0)
-    arm_kd: float = param(2.0, "N m s/rad", "model.md §3: arm joint PD", lo=0.0)
+    arm_kp: float = param(
+        100.0,
+        "N m/rad",
+        "S: stiffer than model.md §3's 20-60: an unevenly shared load must not tilt the hands "
+        "apart, or one pad slides off its side of the object (40 dropped 7 of 10 barbells)",
+        lo=0.0,
+    )
+    arm_kd: float = param(3.0, "N m s/rad", "model.md §3: arm joint PD; damping ratio ~0.4 at kp 100", lo=0.0)
     roll_kp: float = param(
         60.0, "N m/rad", "S: stiff enough that a squeeze saturates at grip x squeeze_torque", lo=0.0
     )
     roll_kd: float = param(1.5, "N m s/rad", "S: shoulder roll PD", lo=0.0)
     roll_open: float = param(
-        0.06, "rad", "S: arms apart: pads clear a 0.2 m object by about 2 cm", lo=-0.3, hi=0.3
+        0.12,
+        "rad",
+        "S: arms apart: pads clear a 0.2 m object by about 4 cm, four times its drawn offset",
+        lo=-0.3,
+        hi=0.3,
     )
     roll_squeeze: float = param(
         -0.25, "rad", "S: target far inside the object so the roll saturates", lo=-0.3, hi=0.3
