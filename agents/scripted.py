@@ -49,6 +49,7 @@ LEAN_TRIM_MAX = 0.008  # rad: at most this much (the heels allow a DCM pilot lit
 LEAN_TRIM_SPEED = 0.05  # m/s: only while the robot is about still,
 LEAN_TRIM_NEAR = 0.3  # m: and near the goal (no wind-up on the way)
 RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
+ALIGN = 0.005  # m: how closely a pilot centres the hands on an object before closing them
 ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
 ARM_LEVER = 0.3  # m
 ARM_GAIN = 2.0  # 1/s, the pilot's hand-height loop: below 1 / (2 x its ~0.25 s of delay and lag)
@@ -269,7 +270,7 @@ class ScriptedPilot:
         dz_hands = 0.0
         if ph == "reach":
             dx_move, dz_hands = o["hand_obj_dx"], o["hand_obj_dz"] + self.grip_above
-            aligned = abs(dx_move) < 0.015 and abs(dz_hands) < 0.015 and abs(o["x_R_dot"]) < 0.03
+            aligned = abs(dx_move) < ALIGN and abs(dz_hands) < 0.015 and abs(o["x_R_dot"]) < 0.03
             self.phase_after("grasp", aligned and abs(o["h_R"] - self.height_level(level)) < 0.01, 0.3)
         elif ph == "grasp":
             dx_move = o["hand_obj_dx"]
@@ -296,7 +297,7 @@ class ScriptedPilot:
                 self.phase_after("place", abs(dx_move) < 0.015 and abs(o["x_R_dot"]) < 0.03, 0.3)
         elif ph == "place":  # lower it; let go the moment it rests, before the robot feels it
             dx_move = o["obj_target_dx"]
-            dz_hands = o["obj_target_dz"] - 0.005
+            dz_hands = o["obj_target_dz"] - 0.015
             # Resting: at the target height, or (a tilted box lands on an edge first) no longer
             # coming down although the hands push it down.
             self.dz_seen.append(o["obj_target_dz"])

@@ -252,6 +252,9 @@ class SceneParams(Validated):
     box_mass: float = param(2.5, "kg", "P: the paper's box", lo=1e-3)
     box_size: float = param(0.2, "m", "S: edge of the cubic box (about 0.2 m)", lo=0.05, hi=0.23)
     box_friction: float = param(1.0, "-", "S: cardboard with a high-friction grip tape", lo=0.0)
+    box_torsion: float = param(
+        0.002, "m", "S: no more than pad_torsion, so a gripped box pivots to hang under the pads", lo=0.0
+    )
     barbell_mass: float = param(2.5, "kg", "P: the paper's barbell", lo=1e-3)
     barbell_width: float = param(
         0.2, "m", "S: outer faces of the plates, squeezed by the pads", lo=0.05, hi=0.23

@@ -104,8 +104,9 @@ def test_refuses_an_existing_folder(recorded):
 
 
 def _record_in_background(out: Path) -> subprocess.Popen:
+    """A recording of many episodes (it must still be running when signalled), once one is saved."""
     cmd = [sys.executable, "-m", "teleop_env.apps.record", "--env", "teleop/Carry-Velocity-v0",
-           "--episodes", "4", "--out", str(out), "--no-progress"]  # fmt: skip
+           "--episodes", "100", "--out", str(out), "--no-progress"]  # fmt: skip
     env = {**os.environ, "HF_HUB_OFFLINE": "1"}
     proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     sidecar = out / "meta" / "teleop_episodes.jsonl"

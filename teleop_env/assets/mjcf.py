@@ -160,7 +160,7 @@ def _box(s: SceneParams, x: float, z: float) -> str:
   <body name="box" pos="{_f(x, 0, z + half)}">
     <freejoint name="box"/>
     <inertial pos="0 0 0" mass="{s.box_mass:.6g}" diaginertia="{_f(*inertia)}"/>
-    <geom name="box" type="box" size="{_f(half, half, half)}" mass="0" condim="4" friction="{_f(s.box_friction, 0.01, 0.001)}" rgba="0.8 0.6 0.3 1"/>
+    <geom name="box" type="box" size="{_f(half, half, half)}" mass="0" condim="4" friction="{_f(s.box_friction, s.box_torsion, 0.001)}" rgba="0.8 0.6 0.3 1"/>
   </body>"""
 
 

@@ -25,7 +25,7 @@
   <body name="box" pos="0.8 0 0.25">
     <freejoint name="box"/>
     <inertial pos="0 0 0" mass="2.5" diaginertia="0.01666666667 0.01666666667 0.01666666667"/>
-    <geom name="box" type="box" size="0.1 0.1 0.1" mass="0" condim="4" friction="1 0.01 0.001" rgba="0.8 0.6 0.3 1"/>
+    <geom name="box" type="box" size="0.1 0.1 0.1" mass="0" condim="4" friction="1 0.002 0.001" rgba="0.8 0.6 0.3 1"/>
   </body>
   <geom name="barbell_stand" type="box" pos="-0.9 0 0.14" size="0.03 0.12 0.01" rgba="0.55 0.4 0.25 1"/>
   <geom name="barbell_stand_post" type="box" pos="-0.9 0 0.065" size="0.02 0.02 0.065" rgba="0.45 0.3 0.2 1"/>
