@@ -108,7 +108,9 @@ def _record_in_background(out: Path) -> subprocess.Popen:
     cmd = [sys.executable, "-m", "teleop_env.apps.record", "--env", "teleop/Carry-Velocity-v0",
            "--episodes", "100", "--out", str(out), "--no-progress"]  # fmt: skip
     env = {**os.environ, "HF_HUB_OFFLINE": "1"}
-    proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # Python ignores SIGINT when started with it ignored (a background job of a script): undo that.
+    proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
     sidecar = out / "meta" / "teleop_episodes.jsonl"
     deadline = time.monotonic() + 240
     while not (sidecar.exists() and sidecar.read_text().count("\n") >= 1):
