@@ -185,7 +185,7 @@ def test_only_success_keeps_successful_episodes_only(tmp_path):
     args = ["--env", "teleop/Carry-Velocity-v0", "--episodes", "1", "--out", str(out), "--no-progress"]
     assert record.main([*args, "--only-success"]) == 0
     assert len(read_sidecar(out)) == 1  # the expert carries the box
-    failing = ["--env", "teleop/BoxLift-DCM-v0"]  # the scripted pilot fails this lift (README)
+    failing = ["--kwargs", '{"max_episode_steps": 5}']  # no one carries the box in 0.1 s
     assert record.main([*args, "--resume", "--only-success", *failing]) == 0
     assert len(read_sidecar(out)) == 1
     assert record.main(args) == 2  # exists: neither --resume nor --force
