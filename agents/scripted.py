@@ -48,6 +48,7 @@ LEAN_TRIM_RATE = 0.015  # rad / (m s): how fast a pilot adds lean while short of
 LEAN_TRIM_MAX = 0.008  # rad: at most this much (the heels allow a DCM pilot little lean back to brake)
 LEAN_TRIM_SPEED = 0.05  # m/s: only while the robot is about still,
 LEAN_TRIM_NEAR = 0.3  # m: and near the goal (no wind-up on the way)
+PLACE_PATIENCE = 1.0  # s a pilot lowers an object before judging that it has stopped coming down
 RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
 ALIGN = 0.005  # m: how closely a pilot centres the hands on an object before closing them
 ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
@@ -301,8 +302,10 @@ class ScriptedPilot:
             # Resting: at the target height, or (a tilted box lands on an edge first) no longer
             # coming down although the hands push it down.
             self.dz_seen.append(o["obj_target_dz"])
-            stalled = len(self.dz_seen) == self.dz_seen.maxlen and (
-                self.dz_seen[-1] - self.dz_seen[0] < 0.002 and o["obj_target_dz"] > -0.05
+            stalled = (
+                self.t - self.t_phase > PLACE_PATIENCE
+                and self.dz_seen[-1] - self.dz_seen[0] < 0.002
+                and o["obj_target_dz"] > -0.05
             )
             self.phase_after("release", abs(o["obj_target_dz"]) < 0.01 or stalled)
         elif ph == "release":
