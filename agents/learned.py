@@ -170,9 +170,11 @@ def _mlp(n_in: int, n_out: int, hidden: int):
 
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
-             progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
+             successful: bool = True, progress: bool = True,
+             command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
-    ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes."""
+    ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
+    the demonstrator succeeded in (the sidecar's episode metrics)."""
     import torch
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -180,9 +182,14 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
 
     dataset = Path(dataset)
     meta = read_sidecar(dataset)
-    episodes = [m["episode_index"] for m in meta if env_id is None or m["env_id"] == env_id]
+    episodes = [
+        m["episode_index"]
+        for m in meta
+        if (env_id is None or m["env_id"] == env_id) and (not successful or m["episode_metrics"]["success"])
+    ]
     if not episodes:
-        raise ValueError(f"{dataset} has no episodes of {env_id}")
+        which = "successful episodes" if successful else "episodes"
+        raise ValueError(f"{dataset} has no {which} of {env_id}")
     ds = LeRobotDataset(f"local/{dataset.name}", root=dataset, episodes=episodes, video_backend="pyav")
     hf = ds.hf_dataset.with_format("numpy")
     obs = np.stack(hf["observation.state"]).astype(np.float32)
@@ -204,7 +211,13 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.save({"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, out / "bc.pt")
-    config = {"epochs": epochs, "hidden": hidden, "lr": lr, "batch_size": batch_size}
+    config = {
+        "epochs": epochs,
+        "hidden": hidden,
+        "lr": lr,
+        "batch_size": batch_size,
+        "successful": successful,
+    }
     _meta(out, algo="BC", config=config, dataset=str(dataset), episodes=episodes, env_id=env_id,
           seed=seed, final_loss=float(loss), command=command)  # fmt: skip
     return out

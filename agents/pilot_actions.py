@@ -46,11 +46,16 @@ class PilotActions:
     """Turns a learned pilot's action into the normalised HMI command, given the observation.
 
     The action has the HMI fields that are not ``fixed`` (physical values by field name), with the
-    centre of pressure ``p_H`` replaced by the intended lean ``theta_tgt`` (normalised to the lean
-    workspace) when ``reflex``; the reflex feels the haptic force through a ``force_tau`` low-pass."""
+    centre of pressure ``p_H`` replaced by the intended lean ``theta_tgt`` when ``reflex``; the
+    reflex feels the haptic force through a ``force_tau`` low-pass. The lean action spans
+    +/- ``lean_range`` (rad; default the lean workspace): a few degrees of lean already drive the
+    robot, so a narrower range gives the policy finer control and gentler exploration. With
+    ``lean_into_push`` the pilot also leans against the felt push, -F / (m_H g), as people do
+    (and as the scripted pilot does in Manual), so the policy learns only the lean that moves."""
 
     def __init__(self, env: gym.Env, fixed: dict[str, float] | None = None, reflex: bool = False,
-                 force_tau: float = 0.3) -> None:  # fmt: skip
+                 force_tau: float = 0.3, lean_range: float | None = None,
+                 lean_into_push: bool = False) -> None:  # fmt: skip
         u = env.unwrapped
         fields = action_fields(u.pilot_params)
         names = [f.name for f in fields]
@@ -73,7 +78,13 @@ class PilotActions:
         self.reflex = bool(reflex)
         self.names = ["theta_tgt" if self.reflex and names[i] == "p_H" else names[i] for i in self.free]
         self.space = gym.spaces.Box(-1.0, 1.0, shape=(len(self.free),), dtype=np.float32)
-        self.lean_limit, self.m_H = u.pilot_params.lean_limit, u.pilot_params.m_H
+        self.lean_range = u.pilot_params.lean_limit if lean_range is None else float(lean_range)
+        if not 0.0 < self.lean_range <= u.pilot_params.lean_limit:
+            raise ValueError(
+                f"lean_range must be in (0, {u.pilot_params.lean_limit:.3f}] rad (the lean workspace), "
+                f"got {lean_range}"
+            )
+        self.lean_into_push, self.m_H = bool(lean_into_push), u.pilot_params.m_H
         self.force_tau, self.dt = force_tau, u.dt
         index = u.observation_names.index
         self._obs_at = [index(n) for n in ("theta_H", "theta_H_dot", "h_H", "F_hmi")]
@@ -88,7 +99,9 @@ class PilotActions:
         if self.reflex:
             theta_H, theta_H_dot, h_H, F = (float(obs[i]) for i in self._obs_at)
             self.F_slow = felt_force(self.F_slow, F, self.dt, self.force_tau)
-            theta_tgt = full[0] * self.lean_limit  # p_H is the first field: the lean takes its place
+            theta_tgt = full[0] * self.lean_range  # p_H is the first field: the lean takes its place
+            if self.lean_into_push:
+                theta_tgt -= self.F_slow / (self.m_H * G)
             p_H = cop_reflex(theta_H, theta_H_dot, h_H, self.F_slow, theta_tgt, self.m_H)
             full[0] = np.clip(2.0 * (p_H - self.low[0]) / self.span[0] - 1.0, -1.0, 1.0)
         return full.astype(np.float32)
@@ -98,7 +111,13 @@ class PilotActions:
         """The pilot actions a training config's ``"pilot_actions"`` entry describes (None: none)."""
         if not config:
             return None
-        return cls(env, fixed=config.get("fixed"), reflex=bool(config.get("reflex", False)))
+        unknown = sorted(set(config) - {"fixed", "reflex", "lean_range_deg", "lean_into_push"})
+        if unknown:
+            raise ValueError(f"unknown pilot_actions keys {unknown}")
+        deg = config.get("lean_range_deg")
+        return cls(env, fixed=config.get("fixed"), reflex=bool(config.get("reflex", False)),
+                   lean_range=None if deg is None else math.radians(deg),
+                   lean_into_push=bool(config.get("lean_into_push", False)))  # fmt: skip
 
 
 class PilotActionWrapper(gym.Wrapper):

@@ -25,6 +25,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--dataset", help="BC: the LeRobot dataset folder")
     p.add_argument("--epochs", type=int, default=30, help="BC: training epochs")
+    p.add_argument(
+        "--all-episodes", action="store_true", help="BC: clone failed episodes too (default: successful only)"
+    )
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -39,7 +42,8 @@ def main(argv: list[str] | None = None) -> int:
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
             out = train_bc(args.dataset, args.out, env_id=args.env, epochs=args.epochs, seed=args.seed,
-                           progress=not args.no_progress, command=command)  # fmt: skip
+                           successful=not args.all_episodes, progress=not args.no_progress,
+                           command=command)  # fmt: skip
         else:
             if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
                 raise ValueError("--n-envs and --steps must be positive")

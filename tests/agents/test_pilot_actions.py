@@ -46,3 +46,27 @@ def test_bad_pilot_actions_name_themselves():
         PilotActions(env, fixed={"grip": 3.0})
     with pytest.raises(ValueError, match="reflex sets p_H"):
         PilotActions(env, fixed={"p_H": 0.0}, reflex=True)
+    with pytest.raises(ValueError, match="lean_range must be in"):
+        PilotActions(env, reflex=True, lean_range=1.0)
+    with pytest.raises(ValueError, match="'lean_gain'"):
+        PilotActions.from_config(env, {"reflex": True, "lean_gain": 2.0})
+
+
+def test_a_narrow_lean_range_and_leaning_into_the_push():
+    """Manual with the box held: the pilot who leans into the push stands leaning back against it
+    with a zero action; the action then spans only +/- lean_range about that lean."""
+    env = gym.make("teleop/Carry-Manual-v0")
+    fixed = {"phi_1": 2.0, "phi_2": -0.8, "grip": 1.0, "trigger_left": 1.0}
+    actions = PilotActions.from_config(
+        env, {"reflex": True, "fixed": fixed, "lean_range_deg": 6.0, "lean_into_push": True}
+    )
+    assert actions.lean_range == pytest.approx(math.radians(6.0))
+    env = PilotActionWrapper(env, actions)
+    env.reset(seed=0, options={"hold_in_place": True})
+    for _ in range(150):  # 3 s, a zero action: no lean of the policy's own
+        _, _, terminated, _, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+        assert not terminated
+    push = actions.F_slow / (env.unwrapped.pilot_params.m_H * 9.81)
+    assert info["F_hmi"] > 100.0  # the payload's push (Manual)
+    assert info["theta_H"] == pytest.approx(-push, abs=math.radians(1.5))
+    assert info["theta_H"] < math.radians(-5)
