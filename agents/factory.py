@@ -34,5 +34,5 @@ def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]
         return ReplayPilot(arg, episode=seed), {"kind": "replay", "dataset": arg, "episode": seed}
     from agents.learned import BCPilot, SB3Pilot
 
-    pilot = SB3Pilot(arg, env) if kind == "sb3" else BCPilot(arg)
+    pilot = SB3Pilot(arg, env) if kind == "sb3" else BCPilot(arg, env)
     return pilot, {"kind": kind, "path": arg}

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import functools
 import json
+import math
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -168,13 +170,72 @@ def _mlp(n_in: int, n_out: int, hidden: int):
     )  # fmt: skip
 
 
+BC_LEAN_RANGE_DEG = 4.0  # the cloned lean spans +/- 4 deg: the lifts' leans, at a scale the loss sees
+
+
+def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: dict[int, dict],
+                 env_id: str | None) -> np.ndarray:  # fmt: skip
+    """The recorded centres of pressure as the leans (normalised to BC_LEAN_RANGE_DEG) that the
+    demonstrator's reflex held with them: :func:`~agents.pilot_actions.reflex_lean` on the body
+    state and the felt force as a scripted demonstrator sensed them (its postural and task delays,
+    its force low-pass; ``pilots`` maps an episode to its sidecar pilot spec)."""
+    import gymnasium as gym
+
+    from agents.pilot_actions import PilotActions, felt_force, reflex_lean
+    from agents.scripted import PROFILES, PilotProfile
+
+    env = gym.make(env_id or "teleop/Carry-DCM-v0")
+    u, actions = env.unwrapped, PilotActions(env, reflex=True)
+    env.close()
+    dt, names = actions.dt, u.observation_names
+    lean = np.empty(len(obs))
+    for e in np.unique(episode):
+        rows = np.flatnonzero(episode == e)
+        spec = pilots.get(int(e), {})
+        profile = (
+            PROFILES.get(spec.get("profile"), PilotProfile()) if spec.get("kind") == "scripted" else None
+        )
+        n_body = round(profile.postural_delay / dt) if profile else 0
+        n_task = round(profile.delay / dt) if profile else 0
+        tau = profile.force_tau if profile else actions.force_tau
+        o = obs[rows].astype(np.float64)
+
+        def seen(name: str, n: int, o=o) -> np.ndarray:  # what was sensed n pilot steps ago
+            x = o[:, names.index(name)]
+            return np.concatenate([np.full(min(n, len(x)), x[0]), x[: len(x) - n]]) if n else x
+
+        F, F_slow = seen("F_hmi", n_task), np.empty(len(rows))
+        for i in range(len(rows)):
+            F_slow[i] = felt_force(F_slow[i - 1] if i else None, F[i], dt, tau)
+        p_H = actions.low[0] + (act[rows, 0] + 1.0) / 2.0 * actions.span[0]
+        body = [seen(n, n_body) for n in ("theta_H", "theta_H_dot", "h_H")]
+        lean[rows] = reflex_lean(p_H, *body, F_slow, actions.m_H)
+    return np.clip(lean / math.radians(BC_LEAN_RANGE_DEG), -1.0, 1.0)
+
+
+def _windows(obs: np.ndarray, episode: np.ndarray, history: int) -> np.ndarray:
+    """Each frame's last ``history`` observations, oldest first, flattened; an episode's first
+    observation stands in for the frames before it."""
+    index = np.arange(len(obs))
+    start = np.searchsorted(episode, episode, side="left")  # frames are grouped by episode
+    rows = np.maximum(index[:, None] - np.arange(history - 1, -1, -1)[None, :], start[:, None])
+    return obs[rows].reshape(len(obs), -1)
+
+
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
-             successful: bool = True, progress: bool = True,
+             successful: bool = True, history: int = 1, reflex: bool = True, progress: bool = True,
              command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
-    the demonstrator succeeded in (the sidecar's episode metrics)."""
+    the demonstrator succeeded in (the sidecar's episode metrics). The network sees the last
+    ``history`` observations (10 at the pilot rate: 0.2 s, the span of a human pilot's reaction
+    delay, which the demonstrator has too). With ``reflex`` the network learns the lean the
+    demonstrator held rather than its centre of pressure, and acts through the postural reflex
+    (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry pilots do: a cloned centre of
+    pressure, a little off, lets the pilot's own inverted pendulum fall."""
+    if history < 1:
+        raise ValueError(f"history must be at least 1 observation, got {history}")
     import torch
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -195,10 +256,15 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     obs = np.stack(hf["observation.state"]).astype(np.float32)
     act = np.stack(hf["action"]).astype(np.float32)
     mean, std = obs.mean(0), obs.std(0) + 1e-6
+    episode = np.asarray(hf["episode_index"])
+    if reflex:
+        pilots = {m["episode_index"]: m.get("pilot", {}) for m in meta}
+        act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id)
+    obs = _windows((obs - mean) / std, episode, history)
     torch.manual_seed(seed)
     net = _mlp(obs.shape[1], act.shape[1], hidden)
     opt = torch.optim.Adam(net.parameters(), lr=lr)
-    x, y = torch.from_numpy((obs - mean) / std), torch.from_numpy(np.clip(act, -1, 1))
+    x, y = torch.from_numpy(obs), torch.from_numpy(np.clip(act, -1, 1))
     loader = torch.utils.data.DataLoader(
         torch.utils.data.TensorDataset(x, y), batch_size=batch_size, shuffle=True
     )
@@ -210,16 +276,20 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
             opt.step()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    torch.save({"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, out / "bc.pt")
+    ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden, "history": history}
+    torch.save(ckpt, out / "bc.pt")
     config = {
         "epochs": epochs,
         "hidden": hidden,
         "lr": lr,
         "batch_size": batch_size,
         "successful": successful,
+        "history": history,
+        "reflex": reflex,
     }
+    actions = {"reflex": True, "lean_range_deg": BC_LEAN_RANGE_DEG} if reflex else None
     _meta(out, algo="BC", config=config, dataset=str(dataset), episodes=episodes, env_id=env_id,
-          seed=seed, final_loss=float(loss), command=command)  # fmt: skip
+          seed=seed, final_loss=loss.item(), command=command, pilot_actions=actions)  # fmt: skip
     return out
 
 
@@ -228,24 +298,40 @@ class BCPilot:
 
     kind = "bc"
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, env=None) -> None:
         import torch
+
+        from agents.pilot_actions import PilotActions
 
         path = Path(path)
         if not (path / "bc.pt").exists():
             raise ValueError(f"{path} is not a behaviour-cloning pilot (no bc.pt)")
+        meta = json.loads((path / "meta.json").read_text()) if (path / "meta.json").exists() else {}
+        config = meta.get("pilot_actions") or {}
+        if config and env is None:
+            raise ValueError(f"{path} acts through pilot actions {config}: it needs its environment")
+        self.actions = PilotActions.from_config(env, config)
         ckpt = torch.load(path / "bc.pt", weights_only=False)
         self.mean, self.std = ckpt["mean"], ckpt["std"]
-        self.net = _mlp(len(self.mean), 7, ckpt["hidden"])
+        self.history = int(ckpt.get("history", 1))
+        self.net = _mlp(len(self.mean) * self.history, 7, ckpt["hidden"])
         self.net.load_state_dict(ckpt["state_dict"])
         self.net.eval()
+        self.reset()
 
     def reset(self, seed: int | None = None) -> None:
-        """Stateless."""
+        """Forget the observations of the last episode."""
+        self.seen: deque[np.ndarray] = deque(maxlen=self.history)
+        if self.actions is not None:
+            self.actions.reset()
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         import torch
 
+        obs = (np.asarray(observation, np.float32) - self.mean) / self.std
+        while len(self.seen) < self.history - 1:  # an episode's first observation stands in
+            self.seen.append(obs)
+        self.seen.append(obs)
         with torch.no_grad():
-            x = torch.from_numpy(((np.asarray(observation, np.float32) - self.mean) / self.std)[None])
-            return self.net(x)[0].numpy().astype(np.float32)
+            action = self.net(torch.from_numpy(np.concatenate(self.seen)[None]))[0].numpy()
+        return action.astype(np.float32) if self.actions is None else self.actions(action, observation)

@@ -42,6 +42,16 @@ def cop_reflex(
     )
 
 
+def reflex_lean(
+    p_H: np.ndarray, theta_H: np.ndarray, theta_H_dot: np.ndarray, h_H: np.ndarray, F: np.ndarray, m_H: float
+) -> np.ndarray:
+    """The lean target (rad) for which :func:`cop_reflex` gives the centre of pressure p_H (m): the
+    lean a recorded pilot held, for a learned pilot that chooses leans (arrays or floats)."""
+    omega = np.sqrt(G / h_H)
+    reflex_free = theta_H + F / (m_H * G) + REFLEX_KD * theta_H_dot / omega
+    return theta_H + (reflex_free - p_H / h_H) / REFLEX_KP
+
+
 class PilotActions:
     """Turns a learned pilot's action into the normalised HMI command, given the observation.
 

@@ -45,7 +45,22 @@ def test_bc_smoke_run_learns_from_the_reference_dataset(tmp_path):
     )
     meta = json.loads((out / "meta.json").read_text())
     assert meta["episodes"] and np.isfinite(meta["final_loss"])
+    assert meta["pilot_actions"]["reflex"]  # it clones leans and acts through the reflex
     _act_a_little(f"bc:{out}")
+
+
+def test_bc_clones_only_successful_episodes_unless_asked(tmp_path):
+    from teleop_env.recording import read_sidecar
+
+    meta = read_sidecar("datasets/reference")
+    env_id = "teleop/BoxLift-DCM-v0"
+    ok = [m["episode_index"] for m in meta if m["env_id"] == env_id and m["episode_metrics"]["success"]]
+    every = [m["episode_index"] for m in meta if m["env_id"] == env_id]
+    assert 0 < len(ok) < len(every)  # the reference dataset has both
+    for successful, expected in ((True, ok), (False, every)):
+        out = train_bc("datasets/reference", tmp_path / f"bc_{successful}", env_id=env_id, epochs=1,
+                       successful=successful, progress=False)  # fmt: skip
+        assert json.loads((out / "meta.json").read_text())["episodes"] == expected
 
 
 def test_bad_training_requests_fail_clearly(tmp_path):

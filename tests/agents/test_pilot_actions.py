@@ -70,3 +70,19 @@ def test_a_narrow_lean_range_and_leaning_into_the_push():
     assert info["F_hmi"] > 100.0  # the payload's push (Manual)
     assert info["theta_H"] == pytest.approx(-push, abs=math.radians(1.5))
     assert info["theta_H"] < math.radians(-5)
+
+
+def test_reflex_lean_inverts_the_reflex():
+    from agents.pilot_actions import cop_reflex, reflex_lean
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        theta, rate, h, F, tgt = (
+            rng.uniform(-0.2, 0.2),
+            rng.normal(),
+            rng.uniform(0.7, 1.1),
+            rng.normal(0, 100),
+            rng.uniform(-0.2, 0.2),
+        )
+        p = cop_reflex(theta, rate, h, F, tgt, 85.0)
+        assert reflex_lean(p, theta, rate, h, F, 85.0) == pytest.approx(tgt, abs=1e-9)
