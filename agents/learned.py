@@ -229,11 +229,11 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
     the demonstrator succeeded in (the sidecar's episode metrics). The network sees the last
-    ``history`` observations (10 at the pilot rate: 0.2 s, the span of a human pilot's reaction
-    delay, which the demonstrator has too). With ``reflex`` the network learns the lean the
-    demonstrator held rather than its centre of pressure, and acts through the postural reflex
-    (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry pilots do: a cloned centre of
-    pressure, a little off, lets the pilot's own inverted pendulum fall."""
+    ``history`` observations (1 by default: with 10, the span of the demonstrator's reaction
+    delay, the clone of its centre of pressure fell on every BoxLift-DCM seed). With ``reflex``
+    the network learns the lean the demonstrator held rather than its centre of pressure, and acts
+    through the postural reflex (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry
+    pilots do: a cloned centre of pressure, a little off, lets the pilot's own body fall."""
     if history < 1:
         raise ValueError(f"history must be at least 1 observation, got {history}")
     import torch
