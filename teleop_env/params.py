@@ -191,7 +191,7 @@ class ControlParams(Validated):
         100.0,
         "N m/rad",
         "S: stiffer than model.md §3's 20-60: an unevenly shared load must not tilt the hands "
-        "apart, or one pad slides off its side of the object (40 dropped 7 of 10 barbells)",
+        "apart, or one pad slides off its side of the object (at 40, 7 of 10 barbell lifts failed)",
         lo=0.0,
     )
     arm_kd: float = param(3.0, "N m s/rad", "model.md §3: arm joint PD; damping ratio ~0.4 at kp 100", lo=0.0)
