@@ -48,7 +48,7 @@ LEAN_TRIM_RATE = 0.015  # rad / (m s): how fast a pilot adds lean while short of
 LEAN_TRIM_MAX = 0.008  # rad: at most this much (the heels allow a DCM pilot little lean back to brake)
 LEAN_TRIM_SPEED = 0.05  # m/s: only while the robot is about still,
 LEAN_TRIM_NEAR = 0.3  # m: and near the goal (no wind-up on the way)
-PLACE_PATIENCE = 1.0  # s a pilot lowers an object before judging that it has stopped coming down
+PLACE_PATIENCE = 1.0  # s a pilot lowers an object that has not come down before judging it resting
 RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
 ALIGN = 0.005  # m: how closely a pilot centres the hands on an object before closing them
 ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
@@ -103,6 +103,7 @@ class ScriptedPilot:
         self.F_slow = None
         self.use_dcm = False  # Hybrid: whether the pilot holds the right trigger (DCM)
         self.dz_seen: deque[float] = deque(maxlen=max(2, round(0.3 / self.dt)))
+        self.dz_start = 0.0  # m, the object's height to its target when the pilot began to lower it
         self.phase = "start"
         self.t = 0.0
         self.trim = 0.0  # rad, the integral part of a DCM or Manual pilot's lean
@@ -301,9 +302,15 @@ class ScriptedPilot:
             dz_hands = o["obj_target_dz"] - 0.015
             # Resting: at the target height, or (a tilted box lands on an edge first) no longer
             # coming down although the hands push it down.
+            if not self.dz_seen:
+                self.dz_start = o["obj_target_dz"]
             self.dz_seen.append(o["obj_target_dz"])
+            # Judged once it has come down (or the hands have pushed for PLACE_PATIENCE): at the
+            # start of the phase it is still, because the pilot has only just begun to lower it.
+            lowered = o["obj_target_dz"] - self.dz_start > 0.005 or self.t - self.t_phase > PLACE_PATIENCE
             stalled = (
-                self.t - self.t_phase > PLACE_PATIENCE
+                lowered
+                and len(self.dz_seen) == self.dz_seen.maxlen
                 and self.dz_seen[-1] - self.dz_seen[0] < 0.002
                 and o["obj_target_dz"] > -0.05
             )

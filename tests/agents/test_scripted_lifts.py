@@ -1,5 +1,5 @@
 """The scripted expert lifts: 10 seeds per ID, over two worker processes. The bar is issue 3's
-9 of 10; BoxLift-DCM is held at its measured 7 of 10 (the box, set down as the free-rolling
+9 of 10; BoxLift-DCM is held at its measured 8 of 10 (the box, set down as the free-rolling
 robot recoils from the release, topples in the others) and the Manual lifts, which the scripted
 pilot does not master yet, are not run (see the README)."""
 
@@ -13,7 +13,7 @@ from teleop_env.parallel import imap
 BAR = {
     "teleop/BoxLift-Velocity-v0": 9,
     "teleop/BoxLift-Hybrid-v0": 9,
-    "teleop/BoxLift-DCM-v0": 7,
+    "teleop/BoxLift-DCM-v0": 8,
     "teleop/BarbellLift-Velocity-v0": 9,
     "teleop/BarbellLift-DCM-v0": 9,
     "teleop/BarbellLift-Hybrid-v0": 9,
