@@ -7,7 +7,6 @@ from __future__ import annotations
 import functools
 import json
 import math
-from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +43,16 @@ def _meta(path: Path, **meta: Any) -> None:
 
     path.mkdir(parents=True, exist_ok=True)
     (path / "meta.json").write_text(json.dumps({**meta, "git_commit": git_commit()}, indent=2))
+
+
+def _pilot_actions(path: Path, meta: dict[str, Any], env):
+    """The pilot actions a trained pilot's ``meta.json`` declares (None: it acts on the HMI)."""
+    from agents.pilot_actions import PilotActions
+
+    config = meta.get("pilot_actions") or {}
+    if config and env is None:
+        raise ValueError(f"{path} acts through pilot actions {config}: it needs its environment")
+    return PilotActions.from_config(env, config)
 
 
 # --- stable-baselines3 ------------------------------------------------------------------------
@@ -133,8 +142,6 @@ class SB3Pilot:
 
         import stable_baselines3 as sb3
 
-        from agents.pilot_actions import PilotActions
-
         path = Path(path)
         if not (path / "meta.json").exists():
             raise ValueError(f"{path} is not a trained pilot (no meta.json)")
@@ -142,10 +149,7 @@ class SB3Pilot:
         self.model = getattr(sb3, self.meta["algo"]).load(path / "model", device="cpu")
         with open(path / "vecnormalize.pkl", "rb") as f:
             self.norm = pickle.load(f)
-        config = self.meta.get("pilot_actions") or {}
-        if config and env is None:
-            raise ValueError(f"{path} acts through pilot actions {config}: it needs its environment")
-        self.actions = PilotActions.from_config(env, config)
+        self.actions = _pilot_actions(path, self.meta, env)
 
     def reset(self, seed: int | None = None) -> None:
         if self.actions is not None:
@@ -185,7 +189,8 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
     from agents.scripted import PROFILES, PilotProfile
 
     env = gym.make(env_id or "teleop/Carry-DCM-v0")
-    u, actions = env.unwrapped, PilotActions(env, reflex=True)
+    u = env.unwrapped
+    actions = PilotActions(env, reflex=True, lean_range=math.radians(BC_LEAN_RANGE_DEG))
     env.close()
     dt, names = actions.dt, u.observation_names
     lean = np.empty(len(obs))
@@ -210,32 +215,19 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
         p_H = actions.low[0] + (act[rows, 0] + 1.0) / 2.0 * actions.span[0]
         body = [seen(n, n_body) for n in ("theta_H", "theta_H_dot", "h_H")]
         lean[rows] = reflex_lean(p_H, *body, F_slow, actions.m_H)
-    return np.clip(lean / math.radians(BC_LEAN_RANGE_DEG), -1.0, 1.0)
-
-
-def _windows(obs: np.ndarray, episode: np.ndarray, history: int) -> np.ndarray:
-    """Each frame's last ``history`` observations, oldest first, flattened; an episode's first
-    observation stands in for the frames before it."""
-    index = np.arange(len(obs))
-    start = np.searchsorted(episode, episode, side="left")  # frames are grouped by episode
-    rows = np.maximum(index[:, None] - np.arange(history - 1, -1, -1)[None, :], start[:, None])
-    return obs[rows].reshape(len(obs), -1)
+    return np.clip(lean / actions.lean_range, -1.0, 1.0)
 
 
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
-             successful: bool = True, history: int = 1, reflex: bool = True, progress: bool = True,
+             successful: bool = True, reflex: bool = True, progress: bool = True,
              command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
-    the demonstrator succeeded in (the sidecar's episode metrics). The network sees the last
-    ``history`` observations (1 by default: with 10, the span of the demonstrator's reaction
-    delay, the clone of its centre of pressure fell on every BoxLift-DCM seed). With ``reflex``
+    the demonstrator succeeded in (the sidecar's episode metrics). With ``reflex``
     the network learns the lean the demonstrator held rather than its centre of pressure, and acts
     through the postural reflex (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry
     pilots do: a cloned centre of pressure, a little off, lets the pilot's own body fall."""
-    if history < 1:
-        raise ValueError(f"history must be at least 1 observation, got {history}")
     import torch
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -260,11 +252,10 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     if reflex:
         pilots = {m["episode_index"]: m.get("pilot", {}) for m in meta}
         act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id)
-    obs = _windows((obs - mean) / std, episode, history)
     torch.manual_seed(seed)
     net = _mlp(obs.shape[1], act.shape[1], hidden)
     opt = torch.optim.Adam(net.parameters(), lr=lr)
-    x, y = torch.from_numpy(obs), torch.from_numpy(np.clip(act, -1, 1))
+    x, y = torch.from_numpy((obs - mean) / std), torch.from_numpy(np.clip(act, -1, 1))
     loader = torch.utils.data.DataLoader(
         torch.utils.data.TensorDataset(x, y), batch_size=batch_size, shuffle=True
     )
@@ -276,15 +267,13 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
             opt.step()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden, "history": history}
-    torch.save(ckpt, out / "bc.pt")
+    torch.save({"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, out / "bc.pt")
     config = {
         "epochs": epochs,
         "hidden": hidden,
         "lr": lr,
         "batch_size": batch_size,
         "successful": successful,
-        "history": history,
         "reflex": reflex,
     }
     actions = {"reflex": True, "lean_range_deg": BC_LEAN_RANGE_DEG} if reflex else None
@@ -301,37 +290,25 @@ class BCPilot:
     def __init__(self, path: str | Path, env=None) -> None:
         import torch
 
-        from agents.pilot_actions import PilotActions
-
         path = Path(path)
         if not (path / "bc.pt").exists():
             raise ValueError(f"{path} is not a behaviour-cloning pilot (no bc.pt)")
         meta = json.loads((path / "meta.json").read_text()) if (path / "meta.json").exists() else {}
-        config = meta.get("pilot_actions") or {}
-        if config and env is None:
-            raise ValueError(f"{path} acts through pilot actions {config}: it needs its environment")
-        self.actions = PilotActions.from_config(env, config)
+        self.actions = _pilot_actions(path, meta, env)
         ckpt = torch.load(path / "bc.pt", weights_only=False)
         self.mean, self.std = ckpt["mean"], ckpt["std"]
-        self.history = int(ckpt.get("history", 1))
-        self.net = _mlp(len(self.mean) * self.history, 7, ckpt["hidden"])
+        self.net = _mlp(len(self.mean), 7, ckpt["hidden"])
         self.net.load_state_dict(ckpt["state_dict"])
         self.net.eval()
-        self.reset()
 
     def reset(self, seed: int | None = None) -> None:
-        """Forget the observations of the last episode."""
-        self.seen: deque[np.ndarray] = deque(maxlen=self.history)
         if self.actions is not None:
             self.actions.reset()
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         import torch
 
-        obs = (np.asarray(observation, np.float32) - self.mean) / self.std
-        while len(self.seen) < self.history - 1:  # an episode's first observation stands in
-            self.seen.append(obs)
-        self.seen.append(obs)
         with torch.no_grad():
-            action = self.net(torch.from_numpy(np.concatenate(self.seen)[None]))[0].numpy()
+            x = torch.from_numpy(((np.asarray(observation, np.float32) - self.mean) / self.std)[None])
+            action = self.net(x)[0].numpy()
         return action.astype(np.float32) if self.actions is None else self.actions(action, observation)
