@@ -178,8 +178,8 @@ BC_LEAN_RANGE_DEG = 4.0  # the cloned lean spans +/- 4 deg: the lifts' leans, at
 
 
 def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: dict[int, dict],
-                 env_id: str | None) -> np.ndarray:  # fmt: skip
-    """The recorded centres of pressure as the leans (normalised to BC_LEAN_RANGE_DEG) that the
+                 env_id: str | None, lean_range_deg: float) -> np.ndarray:  # fmt: skip
+    """The recorded centres of pressure as the leans (normalised to +/- lean_range_deg) that the
     demonstrator's reflex held with them: :func:`~agents.pilot_actions.reflex_lean` on the body
     state and the felt force as a scripted demonstrator sensed them (its postural and task delays,
     its force low-pass; ``pilots`` maps an episode to its sidecar pilot spec)."""
@@ -190,7 +190,7 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
 
     env = gym.make(env_id or "teleop/Carry-DCM-v0")
     u = env.unwrapped
-    actions = PilotActions(env, reflex=True, lean_range=math.radians(BC_LEAN_RANGE_DEG))
+    actions = PilotActions(env, reflex=True, lean_range=math.radians(lean_range_deg))
     env.close()
     dt, names = actions.dt, u.observation_names
     lean = np.empty(len(obs))
@@ -218,22 +218,13 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
     return np.clip(lean / actions.lean_range, -1.0, 1.0)
 
 
-def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
-             hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
-             successful: bool = True, reflex: bool = True, progress: bool = True,
-             command: str | None = None) -> Path:  # fmt: skip
-    """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
-    ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
-    the demonstrator succeeded in (the sidecar's episode metrics). With ``reflex``
-    the network learns the lean the demonstrator held rather than its centre of pressure, and acts
-    through the postural reflex (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry
-    pilots do: a cloned centre of pressure, a little off, lets the pilot's own body fall."""
-    import torch
+def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_range_deg: float | None):
+    """Observations, action labels and the episodes kept, from a LeRobot dataset
+    read through ``LeRobotDataset`` (see :func:`train_bc`)."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from teleop_env.recording import read_sidecar
 
-    dataset = Path(dataset)
     meta = read_sidecar(dataset)
     episodes = [
         m["episode_index"]
@@ -247,11 +238,19 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     hf = ds.hf_dataset.with_format("numpy")
     obs = np.stack(hf["observation.state"]).astype(np.float32)
     act = np.stack(hf["action"]).astype(np.float32)
-    mean, std = obs.mean(0), obs.std(0) + 1e-6
     episode = np.asarray(hf["episode_index"])
-    if reflex:
+    if lean_range_deg is not None:
         pilots = {m["episode_index"]: m.get("pilot", {}) for m in meta}
-        act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id)
+        act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id, lean_range_deg)
+    return obs, act, episodes
+
+
+def _fit_bc(obs: np.ndarray, act: np.ndarray, hidden: int, lr: float, batch_size: int, epochs: int,
+            seed: int, progress: bool, desc: str = "teleop-train bc"):  # fmt: skip
+    """A fresh network fitted to (obs, act) by mean-squared error; returns its checkpoint and loss."""
+    import torch
+
+    mean, std = obs.mean(0), obs.std(0) + 1e-6
     torch.manual_seed(seed)
     net = _mlp(obs.shape[1], act.shape[1], hidden)
     opt = torch.optim.Adam(net.parameters(), lr=lr)
@@ -259,15 +258,46 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     loader = torch.utils.data.DataLoader(
         torch.utils.data.TensorDataset(x, y), batch_size=batch_size, shuffle=True
     )
-    for _ in tqdm(range(epochs), desc="teleop-train bc", unit="epoch", disable=not progress):
+    for _ in tqdm(range(epochs), desc=desc, unit="epoch", disable=not progress):
         for xb, yb in loader:
             loss = torch.nn.functional.mse_loss(net(xb), yb)
             opt.zero_grad()
             loss.backward()
             opt.step()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    torch.save({"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, out / "bc.pt")
+    return {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, loss.item()
+
+
+def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
+             hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
+             successful: bool = True, reflex: bool = True, lean_range_deg: float = BC_LEAN_RANGE_DEG,
+             dagger_rounds: int = 0,
+             dagger_episodes: int = 8, workers: int = 1, env_kwargs: dict[str, Any] | None = None,
+             progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
+    """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
+    ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
+    the demonstrator succeeded in (the sidecar's episode metrics). With ``reflex``
+    the network learns the lean the demonstrator held rather than its centre of pressure, and acts
+    through the postural reflex (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry
+    pilots do: a cloned centre of pressure, a little off, lets the pilot's own body fall. The
+    lean is learned as a fraction of +/- ``lean_range_deg`` (leans beyond are clipped).
+
+    ``dagger_rounds`` > 0 then runs DAgger on ``env_id`` (:mod:`agents.dagger`): each round the
+    pilot flies ``dagger_episodes`` episodes over ``workers`` processes, the scripted expert labels
+    what it sees, and the network is refitted on everything so far (``env_kwargs`` make its
+    environment)."""
+    dataset, out = Path(dataset), Path(out)
+    if dagger_rounds < 0 or dagger_episodes < 1:
+        raise ValueError(
+            f"dagger_rounds must be >= 0 and dagger_episodes >= 1, got {dagger_rounds} and {dagger_episodes}"
+        )
+    if dagger_rounds and env_id is None:
+        raise ValueError("DAgger needs env_id: the environment the pilot is to fly")
+    if reflex and not 0.0 < lean_range_deg <= 20.0:
+        raise ValueError(f"lean_range_deg must be in (0, 20] deg, got {lean_range_deg}")
+    lean_range = lean_range_deg if reflex else None
+    obs, act, episodes = _demonstrations(dataset, env_id, successful, lean_range)
+    fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress)
+    ckpt, loss = _fit_bc(obs, act, **fit)
     config = {
         "epochs": epochs,
         "hidden": hidden,
@@ -275,11 +305,28 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         "batch_size": batch_size,
         "successful": successful,
         "reflex": reflex,
+        "lean_range_deg": lean_range,
+        "dagger_rounds": dagger_rounds,
+        "dagger_episodes": dagger_episodes,
     }
-    actions = {"reflex": True, "lean_range_deg": BC_LEAN_RANGE_DEG} if reflex else None
-    _meta(out, algo="BC", config=config, dataset=str(dataset), episodes=episodes, env_id=env_id,
-          seed=seed, final_loss=loss.item(), command=command, pilot_actions=actions)  # fmt: skip
+    actions = {"reflex": True, "lean_range_deg": lean_range_deg} if reflex else None
+    meta = dict(algo="BC", config=config, dataset=str(dataset), episodes=episodes, frames=len(obs),
+                env_id=env_id, seed=seed, command=command, pilot_actions=actions)  # fmt: skip
+    _save_bc(out, ckpt, meta, loss)
+    if dagger_rounds:
+        from agents.dagger import dagger
+
+        dagger(out, env_id, obs, act, rounds=dagger_rounds, episodes=dagger_episodes, workers=workers,
+               lean_range_deg=lean_range, fit=fit, meta=meta, env_kwargs=env_kwargs or {})  # fmt: skip
     return out
+
+
+def _save_bc(out: Path, ckpt: dict, meta: dict, loss: float) -> None:
+    import torch
+
+    out.mkdir(parents=True, exist_ok=True)
+    torch.save(ckpt, out / "bc.pt")
+    _meta(out, **meta, final_loss=loss)
 
 
 class BCPilot:

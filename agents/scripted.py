@@ -120,6 +120,21 @@ class ScriptedPilot:
 
     # --- action -------------------------------------------------------------------------------
     def act(self, obs: np.ndarray) -> np.ndarray:
+        a = self._command(obs)
+        a += self.rng.normal(0.0, self.profile.noise, size=a.shape)
+        return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+    def label(self, obs: np.ndarray) -> np.ndarray:
+        """The action this pilot would take now in a body it does not drive (a DAgger teacher): no
+        motor noise, and its hand-height loop goes on from the arm angles the body has, not from
+        the ones it would have commanded."""
+        if self.phase != "start":
+            phi_1 = float(obs[self.obs_index["phi_1_H"]])
+            self.a1, self.a2 = phi_1, phi_1 + float(obs[self.obs_index["phi_2_H"]])
+        return np.clip(self._command(obs), -1.0, 1.0).astype(np.float32)
+
+    def _command(self, obs: np.ndarray) -> np.ndarray:
+        """The normalised HMI command the plan and the reflex give, before motor noise."""
         o = self._perceive(obs)
         self.t += self.dt
         self.F_slow = felt_force(self.F_slow, o["F_hmi"], self.dt, self.profile.force_tau)
@@ -137,9 +152,7 @@ class ScriptedPilot:
                 plan.get("trigger_left", 0.0),
             ]
         )
-        a = 2.0 * (phys - self.a_low) / self.a_span - 1.0
-        a += self.rng.normal(0.0, self.profile.noise, size=a.shape)
-        return np.clip(a, -1.0, 1.0).astype(np.float32)
+        return 2.0 * (phys - self.a_low) / self.a_span - 1.0
 
     def balance(self, o: dict[str, float], theta_tgt: float) -> float:
         """The centre-of-pressure reflex that holds the pilot's lean at theta_tgt."""

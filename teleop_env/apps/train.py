@@ -4,6 +4,8 @@ cloning from a LeRobot dataset (``--algo BC --dataset datasets/reference``).
 
     teleop-train --env teleop/Carry-DCM-v0 --steps 200000 --out agents/zoo/ppo_carry_dcm
     teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 --out out/bc
+    teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 \
+        --dagger-rounds 10 --out out/bc_dagger
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--env", required=True, help="environment ID (BC: the episodes to clone)")
     p.add_argument("--algo", default="PPO", choices=("PPO", "SAC", "BC"))
     p.add_argument("--steps", type=int, help="training timesteps (default: the task's config)")
-    p.add_argument("--n-envs", type=int, default=2, help="parallel environments (processes)")
+    p.add_argument(
+        "--n-envs", type=int, default=2, help="parallel environments (BC: DAgger's episode processes)"
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--dataset", help="BC: the LeRobot dataset folder")
@@ -28,6 +32,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--all-episodes", action="store_true", help="BC: clone failed episodes too (default: successful only)"
     )
+    p.add_argument(
+        "--dagger-rounds", type=int, default=0, help="BC: rounds of DAgger, the scripted expert teaching"
+    )
+    p.add_argument("--lean-range-deg", type=float, help="BC: the cloned lean's range, +/- deg (default 4)")
+    p.add_argument("--dagger-episodes", type=int, default=8, help="BC: episodes flown per DAgger round")
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -38,16 +47,18 @@ def main(argv: list[str] | None = None) -> int:
 
         if args.env not in teleop_env.ENV_IDS:
             raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
+        if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
+            raise ValueError("--n-envs and --steps must be positive")
+        kwargs = json.loads(args.kwargs) if args.kwargs else {}
         if args.algo == "BC":
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
+            lean = {} if args.lean_range_deg is None else {"lean_range_deg": args.lean_range_deg}
             out = train_bc(args.dataset, args.out, env_id=args.env, epochs=args.epochs, seed=args.seed,
-                           successful=not args.all_episodes, progress=not args.no_progress,
-                           command=command)  # fmt: skip
+                           successful=not args.all_episodes, dagger_rounds=args.dagger_rounds,
+                           dagger_episodes=args.dagger_episodes, workers=args.n_envs, env_kwargs=kwargs,
+                           progress=not args.no_progress, command=command, **lean)  # fmt: skip
         else:
-            if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
-                raise ValueError("--n-envs and --steps must be positive")
-            kwargs = json.loads(args.kwargs) if args.kwargs else {}
             out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
                             seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress,
                             command=command)  # fmt: skip

@@ -63,8 +63,22 @@ def test_bc_clones_only_successful_episodes_unless_asked(tmp_path):
         assert json.loads((out / "meta.json").read_text())["episodes"] == expected
 
 
+def test_dagger_aggregates_the_experts_labels_of_the_pilots_episodes(tmp_path):
+    out = train_bc("datasets/reference", tmp_path / "bc", env_id="teleop/BoxLift-DCM-v0", epochs=1,
+                   dagger_rounds=2, dagger_episodes=2, env_kwargs={"max_episode_steps": 10},
+                   progress=False)  # fmt: skip
+    meta = json.loads((out / "meta.json").read_text())
+    assert [r["round"] for r in meta["dagger"]] == [1, 2]
+    assert meta["dagger"][1]["seeds"] == [1002, 1003]  # fresh seeds each round, clear of 0..N
+    assert [r["frames"] for r in meta["dagger"]] == [meta["frames"] + 20, meta["frames"] + 40]
+    assert np.isfinite(meta["final_loss"])
+    _act_a_little(f"bc:{out}")
+
+
 def test_bad_training_requests_fail_clearly(tmp_path):
     assert train.main(["--env", "teleop/Nope-v0", "--out", str(tmp_path / "x")]) == 2
     assert train.main(["--env", "teleop/Carry-DCM-v0", "--algo", "BC", "--out", str(tmp_path / "x")]) == 2
+    bc = ["--env", "teleop/BoxLift-DCM-v0", "--algo", "BC", "--dataset", "datasets/reference"]
+    assert train.main([*bc, "--dagger-rounds", "-1", "--out", str(tmp_path / "x")]) == 2
     with pytest.raises(ValueError, match="TD3"):
         default_config("teleop/Carry-DCM-v0", "TD3")

@@ -143,3 +143,21 @@ def test_hybrid_switch_is_bumpless():
     assert d_ref.max() < 0.2 * full_ref
     assert d_F.max() < 10.0
     assert max(abs(i["theta_R"]) for i in infos) < math.radians(20)
+
+
+def test_a_teacher_labels_without_noise_from_the_arms_the_body_has():
+    """DAgger's teacher: the same observations give the same labels whatever its seed (no motor
+    noise), and its hand-height loop restarts each step from the arm angles observed."""
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    names = env.unwrapped.observation_names
+    teachers = [ScriptedPilot(env, "expert", seed) for seed in (0, 1)]
+    flyer = ScriptedPilot(env, "expert", 2)
+    obs, _ = env.reset(seed=0)
+    for _ in range(30):
+        labels = [t.label(obs) for t in teachers]
+        np.testing.assert_array_equal(labels[0], labels[1])
+        obs, *_ = env.step(flyer.act(obs))
+    phi_1 = float(obs[names.index("phi_1_H")])
+    teachers[0].label(obs)
+    assert teachers[0].a1 == pytest.approx(phi_1, abs=0.6 * env.unwrapped.dt)  # one rate-limited step
+    env.close()
