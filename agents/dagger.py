@@ -4,7 +4,8 @@ A pilot cloned from demonstrations drifts into states the demonstrator never vis
 pilot hovering in front of the box, never still enough to grasp it) and has no label there. Each
 round, the current pilot flies episodes while the scripted expert watches the same observations and
 says what it would do (:meth:`~agents.scripted.ScriptedPilot.label`); the labels join the data and
-the network is refitted on all of it. The rounds' pilot success rates go into ``meta.json``.
+the network is refitted on all of it. ``meta.json`` lists the rounds: their seeds, how many of
+their episodes the flying pilot (the previous round's fit) succeeded in, and the frames so far.
 """
 
 from __future__ import annotations
