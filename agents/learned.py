@@ -270,9 +270,9 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, hidden: int, lr: float, batch_size
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
              successful: bool = True, reflex: bool = True, lean_range_deg: float = BC_LEAN_RANGE_DEG,
-             dagger_rounds: int = 0,
-             dagger_episodes: int = 8, workers: int = 1, env_kwargs: dict[str, Any] | None = None,
-             progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
+             dagger_rounds: int = 0, dagger_episodes: int = 8, workers: int = 1,
+             env_kwargs: dict[str, Any] | None = None, progress: bool = True,
+             command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
     the demonstrator succeeded in (the sidecar's episode metrics). With ``reflex``
@@ -292,8 +292,6 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         )
     if dagger_rounds and env_id is None:
         raise ValueError("DAgger needs env_id: the environment the pilot is to fly")
-    if reflex and not 0.0 < lean_range_deg <= 20.0:
-        raise ValueError(f"lean_range_deg must be in (0, 20] deg, got {lean_range_deg}")
     lean_range = lean_range_deg if reflex else None
     obs, act, episodes = _demonstrations(dataset, env_id, successful, lean_range)
     fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress)
