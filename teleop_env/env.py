@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from teleop_env.hmi import HapticChannel, HMICommand, PilotBody
+from teleop_env.loop import tick
 from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
 from teleop_env.params import (
@@ -171,7 +172,7 @@ class TeleopEnv(gym.Env):
         self._comp_latched = self._compensate = start.hold
         self._grasped = start.hold
         self._steps = 0
-        self._unstable_count = self._instability_warnings()
+        self._unstable_count = self._warnings()[0]
         self._clipped_total = 0
         self._success_since: float | None = None
         self._success_time: float | None = None
@@ -198,36 +199,40 @@ class TeleopEnv(gym.Env):
         hmi.trigger_right, hmi.trigger_left = bool(phys[5] > 0.5), bool(phys[6] > 0.5)
         self._update_compensation(hmi)
 
-        sim, body, mapping, haptics = self.sim, self.body, self.mapping, self.haptics
-        ctl, cmd, state = sim.controller, sim.command, sim.controller.state
+        sim, body, haptics, state = self.sim, self.body, self.haptics, self.sim.controller.state
         m, d = sim.model, sim.data
-        F = self._F
-        F_peak = F_sq = F_abs = 0.0
-        n_limit = n_sat = 0
-        comp, mass = self._compensate, self.payload_mass
+        acc = np.zeros(5)
+        args = (
+            body.array,
+            hmi.array,
+            self.mapping.array,
+            state.array,
+            sim.command.array,
+            sim.controller.array,
+            sim.controller.schedule.table,
+            haptics.array,
+            haptics.buffer,
+            d.sensordata,
+            d.ctrl,
+            acc,
+            self._compensate,
+            self.payload_mass,
+        )
+        F = tick(*args, self._F, False, True)
         t_last, dt = d.time, m.opt.timestep
-        for _ in range(self.n_substeps):
-            body.step(hmi, F)
-            mapping.command(body, hmi, state, comp, mass, cmd)
-            d.ctrl[:] = ctl.compute(d.sensordata, cmd)
+        for i in range(self.n_substeps):
             mujoco.mj_step(m, d)
             t_last += dt
             if d.time != t_last:  # MuJoCo reset a blown-up state (time 0): the episode ends below
                 break
-            F = haptics.push(mapping.feedback(body, state, ctl))
-            aF = abs(F)
-            F_peak = max(F_peak, aF)
-            F_sq += F * F
-            F_abs += aF
-            n_limit += body.at_limit
-            n_sat += ctl.wheel_saturated
+            F = tick(*args, F, True, i + 1 < self.n_substeps)
+        F_peak, F_sq, F_abs, n_limit, n_sat = acc.tolist()
         self._F = F
         n = self.n_substeps
         self._steps += 1
 
         # A blow-up: NaNs, or MuJoCo's own reset after a bad acceleration (reported, not ignored).
-        count = self._instability_warnings()
-        warnings = {WARNING_NAMES[k]: int(w.number) for k, w in enumerate(d.warning) if w.number}
+        count, warnings = self._warnings()
         finite = np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
         unstable = count != self._unstable_count or not finite
         self._unstable_count = count
@@ -326,10 +331,12 @@ class TeleopEnv(gym.Env):
             raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
         return (float(lo), float(hi))
 
-    def _instability_warnings(self) -> int:
-        """How many times MuJoCo has found NaN or huge positions, velocities or accelerations."""
-        w = self.sim.data.warning
-        return sum(int(w[k].number) for k in UNSTABLE_WARNINGS)
+    def _warnings(self) -> tuple[int, dict[str, int]]:
+        """(How many times MuJoCo has found NaN or huge positions, velocities or accelerations,
+        its counts of every warning by kind), since the reset."""
+        numbers = self.sim.data.warning.number.tolist()
+        unstable = sum(numbers[k] for k in UNSTABLE_WARNINGS)
+        return unstable, {WARNING_NAMES[k]: n for k, n in enumerate(numbers) if n}
 
     def _set_object_mass(self, mass: float) -> None:
         m = self.sim.model

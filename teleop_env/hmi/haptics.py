@@ -3,31 +3,45 @@ latency (model.md §2). One sample per 1 ms; the delay line is a fixed ring buff
 
 from __future__ import annotations
 
+import numpy as np
+
 from teleop_env.params import HMIParams
+from teleop_env.records import Record, jit
 
 
-class HapticChannel:
-    """F_HMI(t) = sat(K_fb F_fb(t - latency), F_max)."""
+class HapticChannel(Record):
+    """F_HMI(t) = sat(K_fb F_fb(t - latency), F_max). ``buffer`` is the delay line (N)."""
+
+    K_fb: float = 1.0  # -, haptic gain
+    F_max: float = 250.0  # N, saturation
+    i: int = 0  # the delay line's newest sample
+    saturated: bool = False  # K_fb F_fb reached F_max in the last step
 
     def __init__(self, params: HMIParams, dt: float) -> None:
-        self.K_fb, self.F_max = params.K_fb, params.F_max
-        self.n = max(1, round(params.latency / dt) + 1)
+        super().__init__(K_fb=params.K_fb, F_max=params.F_max)
+        self.buffer = np.zeros(max(1, round(params.latency / dt) + 1))
         self.reset()
 
     def reset(self, F_fb: float = 0.0) -> float:
         """Fill the delay line with a steady force law ``F_fb``; returns the force felt (N)."""
         F = min(max(self.K_fb * F_fb, -self.F_max), self.F_max)
-        self.buffer = [F] * self.n
+        self.buffer[:] = F
         self.i = 0
         self.saturated = abs(self.K_fb * F_fb) >= self.F_max
         return F
 
     def push(self, F_fb: float) -> float:
         """Send the force law's value now; returns the force the pilot feels now (N)."""
-        F = self.K_fb * F_fb
-        lim = self.F_max
-        self.saturated = abs(F) >= lim
-        F = min(max(F, -lim), lim)
-        self.buffer[self.i] = F
-        self.i = (self.i + 1) % self.n
-        return self.buffer[self.i]  # the oldest sample: latency ago
+        return push_force(self.array, self.buffer, F_fb)
+
+
+@jit
+def push_force(channel, buffer, F_fb: float) -> float:
+    """:meth:`HapticChannel.push` on its ``array`` and ``buffer``."""
+    ch = channel[0]
+    F = ch.K_fb * F_fb
+    lim = ch.F_max
+    ch.saturated = abs(F) >= lim
+    buffer[ch.i] = min(max(F, -lim), lim)
+    ch.i = (ch.i + 1) % buffer.size
+    return buffer[ch.i]  # the oldest sample: latency ago

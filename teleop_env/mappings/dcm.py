@@ -13,28 +13,42 @@ and the pilot feels the DCM error relative to the payload setpoint
 
 from __future__ import annotations
 
-from teleop_env.hmi.body import PilotBody
-from teleop_env.mappings.base import Mapping
-from teleop_env.robot.controller import RobotCommand, RobotState, WholeBodyController
+import math
+
+from teleop_env.mappings.base import DCM, Mapping, omega
+from teleop_env.params import G
+from teleop_env.records import jit
+
+
+@jit
+def dcm_reference(m, body, state) -> tuple[float, float, float]:
+    """(theta_ref, theta_dot_ref, F_ff): the pilot's lean, its rate scaled by omega_R / omega_H, Eq. 13."""
+    omega_H = math.sqrt(G / body.h_H)
+    theta_dot_ref = omega(state.h_R) / omega_H * body.theta_H_dot
+    return body.theta_H, theta_dot_ref, m.gamma_R * (m.F_ff_star + body.p_H / body.h_H)
+
+
+@jit
+def dcm_locomotion(m, body, state, cmd) -> None:
+    cmd.theta_ref, cmd.theta_dot_ref, cmd.F_ff = dcm_reference(m, body, state)
+    cmd.position_gain = 0.0
+    cmd.payload_in_setpoint = m.payload_in_setpoint
+    cmd.x_des, cmd.x_dot_des = state.x_R, state.x_R_dot  # unused; keeps a switch bumpless
+
+
+@jit
+def dcm_feedback(m, body, state, ctl) -> float:
+    omega_R = omega(state.h_R)
+    omega_H = math.sqrt(G / body.h_H)
+    return m.gamma_H * (
+        (state.theta_R - ctl.theta_star - body.theta_H)
+        + ((state.theta_R_dot - ctl.theta_star_dot) / omega_R - body.theta_H_dot / omega_H)
+    )
 
 
 class DCMMapping(Mapping):
     name = "DCM"
-    payload_in_setpoint = True  # theta* balances the payload (False: the Manual mapping)
+    kind: int = DCM
     dcm_weight = 1.0
-
-    def locomotion(self, body: PilotBody, state: RobotState, cmd: RobotCommand) -> None:
-        omega_R = self.omega(state.h_R)
-        cmd.theta_ref = body.theta_H
-        cmd.theta_dot_ref = omega_R / body.omega_H * body.theta_H_dot
-        cmd.F_ff = self.gamma_R * (self.p.F_ff_star + body.p_H / body.h_H)
-        cmd.position_gain = 0.0
-        cmd.payload_in_setpoint = self.payload_in_setpoint
-        cmd.x_des, cmd.x_dot_des = state.x_R, state.x_R_dot  # unused; keeps a switch bumpless
-
-    def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:
-        omega_R = self.omega(state.h_R)
-        return self.gamma_H * (
-            (state.theta_R - ctl.theta_star - body.theta_H)
-            + ((state.theta_R_dot - ctl.theta_star_dot) / omega_R - body.theta_H_dot / body.omega_H)
-        )
+    locomotion_kernel = staticmethod(dcm_locomotion)
+    feedback_kernel = staticmethod(dcm_feedback)

@@ -10,52 +10,58 @@ wheel-position gains fade in and out with 1 - w.
 
 from __future__ import annotations
 
-from teleop_env.hmi.body import PilotBody
-from teleop_env.mappings.base import Mapping
-from teleop_env.mappings.dcm import DCMMapping
-from teleop_env.mappings.velocity import VelocityMapping
-from teleop_env.robot.controller import RobotCommand, RobotState, WholeBodyController
+from teleop_env.hmi.body import HMICommand
+from teleop_env.mappings.base import HYBRID, Mapping
+from teleop_env.mappings.dcm import dcm_feedback, dcm_reference
+from teleop_env.mappings.velocity import velocity_locomotion, velocity_reset
+from teleop_env.records import jit
+from teleop_env.robot.controller import RobotState
+
+
+@jit
+def hybrid_switch(m, hmi, state) -> None:
+    """Move w towards the mapping the right trigger selects (once per 1 ms, before the command)."""
+    step = m.dt / m.switch_time
+    was_dcm = m.w >= 1.0
+    m.w = min(1.0, m.w + step) if hmi.trigger_right else max(0.0, m.w - step)
+    if was_dcm and m.w < 1.0:
+        velocity_reset(m, state)  # restart the velocity reference where the robot is
+
+
+@jit
+def hybrid_locomotion(m, body, state, cmd) -> None:
+    w = m.w
+    velocity_locomotion(m, body, state, cmd)
+    if w <= 0.0:
+        return
+    if w < 1.0:  # keep the velocity mapping's reference following the robot
+        m.x = (1.0 - w) * m.x + w * state.x_R
+    theta_ref, theta_dot_ref, F_ff = dcm_reference(m, body, state)
+    cmd.theta_ref = w * theta_ref
+    cmd.theta_dot_ref = w * theta_dot_ref
+    cmd.F_ff = w * F_ff
+    cmd.position_gain = 1.0 - w
+
+
+@jit
+def hybrid_feedback(m, body, state, ctl) -> float:
+    return m.w * dcm_feedback(m, body, state, ctl) if m.w > 0.0 else 0.0
 
 
 class HybridMapping(Mapping):
     name = "Hybrid"
-    switch_time = 0.5  # s, duration of a bumpless transfer
-
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.velocity = VelocityMapping(*args, **kwargs)
-        self.dcm = DCMMapping(*args, **kwargs)
-        self._cmd = RobotCommand()
+    kind: int = HYBRID
+    locomotion_kernel = staticmethod(hybrid_locomotion)
+    feedback_kernel = staticmethod(hybrid_feedback)
 
     def reset(self, state: RobotState) -> None:
-        self.velocity.reset(state)
+        velocity_reset(self.array[0], state.array[0])
         self.w = 0.0  # starts in the velocity mapping
 
-    def command(self, body, hmi, state, compensate, payload_mass, cmd) -> None:
-        step = self.dt / self.switch_time
-        was_dcm = self.w >= 1.0
-        self.w = min(1.0, self.w + step) if hmi.trigger_right else max(0.0, self.w - step)
-        if was_dcm and self.w < 1.0:
-            self.velocity.reset(state)  # restart the velocity reference where the robot is
+    def command(self, body, hmi: HMICommand, state, compensate, payload_mass, cmd) -> None:
+        hybrid_switch(self.array[0], hmi.array[0], state.array[0])
         super().command(body, hmi, state, compensate, payload_mass, cmd)
 
     @property
     def dcm_weight(self) -> float:
         return self.w
-
-    def locomotion(self, body: PilotBody, state: RobotState, cmd: RobotCommand) -> None:
-        w = self.w
-        self.velocity.locomotion(body, state, cmd)
-        if w <= 0.0:
-            return
-        if w < 1.0:  # keep the velocity mapping's reference following the robot
-            self.velocity.x = (1.0 - w) * self.velocity.x + w * state.x_R
-        d = self._cmd
-        self.dcm.locomotion(body, state, d)
-        cmd.theta_ref = w * d.theta_ref
-        cmd.theta_dot_ref = w * d.theta_dot_ref
-        cmd.F_ff = w * d.F_ff
-        cmd.position_gain = 1.0 - w
-
-    def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:
-        return self.w * self.dcm.feedback(body, state, ctl) if self.w > 0.0 else 0.0

@@ -14,24 +14,29 @@ from __future__ import annotations
 
 import math
 
-from teleop_env.hmi.body import PilotBody
-from teleop_env.mappings.dcm import DCMMapping
+from teleop_env.mappings.base import MANUAL
+from teleop_env.mappings.dcm import DCMMapping, dcm_feedback
 from teleop_env.params import G
-from teleop_env.robot.controller import RobotState, WholeBodyController
+from teleop_env.records import jit
+
+
+@jit
+def payload_force(m, state, ctl) -> float:
+    """(gamma_H / gamma_R) M_ext^y / h_R, N."""
+    ap = state.arm_pos
+    phi_1, phi_2 = 0.5 * (ap[0] + ap[3]), 0.5 * (ap[2] + ap[5])
+    x_ee = m.L_1 * math.sin(phi_1) + m.L_2 * math.sin(phi_1 + phi_2)
+    M_ext = ctl.alpha * ctl.payload_estimate * G * x_ee
+    return m.gamma_H / m.gamma_R * M_ext / state.h_R
+
+
+@jit
+def manual_feedback(m, body, state, ctl) -> float:
+    return dcm_feedback(m, body, state, ctl) + payload_force(m, state, ctl)
 
 
 class ManualMapping(DCMMapping):
     name = "Manual"
-    payload_in_setpoint = False
-
-    def payload_force(self, state: RobotState, ctl: WholeBodyController) -> float:
-        """(gamma_H / gamma_R) M_ext^y / h_R, N."""
-        r = self.robot
-        ap = state.arm_pos
-        phi_1, phi_2 = 0.5 * (ap[0] + ap[3]), 0.5 * (ap[2] + ap[5])
-        x_ee = r.L_1 * math.sin(phi_1) + r.L_2 * math.sin(phi_1 + phi_2)
-        M_ext = ctl.alpha * ctl.payload_estimate * G * x_ee
-        return self.gamma_H / self.gamma_R * M_ext / state.h_R
-
-    def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:
-        return super().feedback(body, state, ctl) + self.payload_force(state, ctl)
+    kind: int = MANUAL
+    payload_in_setpoint: bool = False  # theta* leaves the payload to the pilot
+    feedback_kernel = staticmethod(manual_feedback)

@@ -4,27 +4,39 @@ itself (theta_des = theta*); locomotion haptics are neutral."""
 
 from __future__ import annotations
 
-from teleop_env.hmi.body import PilotBody
-from teleop_env.mappings.base import Mapping
-from teleop_env.robot.controller import RobotCommand, RobotState, WholeBodyController
+from teleop_env.mappings.base import VELOCITY, Mapping
+from teleop_env.records import jit
+from teleop_env.robot.controller import RobotState
+
+
+@jit
+def velocity_reset(m, state) -> None:
+    """Restart the velocity reference (``v``, ``x``) from the robot's speed and position."""
+    m.v = state.x_R_dot
+    m.x = state.x_R
+
+
+@jit
+def velocity_locomotion(m, body, state, cmd) -> None:
+    v_raw = min(max(m.k_v * body.theta_H, -m.v_max), m.v_max)
+    m.v += m.dt / m.v_tau * (v_raw - m.v)
+    m.x += m.v * m.dt
+    cmd.x_des, cmd.x_dot_des = m.x, m.v
+    cmd.theta_ref = cmd.theta_dot_ref = cmd.F_ff = 0.0
+    cmd.position_gain = 1.0
+    cmd.payload_in_setpoint = True
+
+
+@jit
+def no_feedback(m, body, state, ctl) -> float:
+    return 0.0
 
 
 class VelocityMapping(Mapping):
     name = "Velocity"
+    kind: int = VELOCITY
+    locomotion_kernel = staticmethod(velocity_locomotion)
+    feedback_kernel = staticmethod(no_feedback)
 
     def reset(self, state: RobotState) -> None:
-        self.v = state.x_R_dot  # filtered velocity reference, m/s
-        self.x = state.x_R  # its integral, m
-
-    def locomotion(self, body: PilotBody, state: RobotState, cmd: RobotCommand) -> None:
-        p = self.p
-        v_raw = min(max(p.k_v * body.theta_H, -p.v_max), p.v_max)
-        self.v += self.dt / p.v_tau * (v_raw - self.v)
-        self.x += self.v * self.dt
-        cmd.x_des, cmd.x_dot_des = self.x, self.v
-        cmd.theta_ref = cmd.theta_dot_ref = cmd.F_ff = 0.0
-        cmd.position_gain = 1.0
-        cmd.payload_in_setpoint = True
-
-    def feedback(self, body: PilotBody, state: RobotState, ctl: WholeBodyController) -> float:
-        return 0.0
+        velocity_reset(self.array[0], state.array[0])

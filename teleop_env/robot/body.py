@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from teleop_env.params import RobotParams
+from teleop_env.records import Record, jit
 
 ARM_REFERENCE = (math.pi, 0.0)  # phi_1, phi_2 of the reference pose: arms hanging down
 ARM_REST = (math.pi, -0.7)  # the default pose: upper arms down, forearms forward, hands clear of the floor
@@ -115,3 +116,37 @@ class BodyModel:
         for m, x, z in parts:
             inertia += m * (x**2 + (z - h_R) ** 2)
         return inertia
+
+
+class BodyConstants(Record):
+    """The body's constants that the compiled controller and payload setpoint need."""
+
+    h_at_q0: float = 0.0  # m, h_R at q_leg = 0
+    dh_dq: float = 1.0  # -, d h_R / d q_leg
+    shoulder_offset: float = 0.0  # m, shoulders above the torso's CoM
+    L_1: float = 0.0  # m, upper arm
+    L_2: float = 0.0  # m, forearm
+    m_torso: float = 0.0  # kg
+    m_upper2: float = 0.0  # kg, both upper arms
+    m_fore2: float = 0.0  # kg, both forearms
+
+    def __init__(self, robot: RobotParams, **values: float) -> None:
+        b = BodyModel(robot)
+        super().__init__(
+            h_at_q0=b._h_at_q0,
+            dh_dq=b.dh_dq,
+            shoulder_offset=b.shoulder_offset,
+            L_1=robot.L_1,
+            L_2=robot.L_2,
+            m_torso=robot.m_torso,
+            m_upper2=2 * robot.m_upper_arm,
+            m_fore2=2 * robot.m_forearm,
+            **values,
+        )
+        self.p, self.body = robot, b
+
+
+@jit
+def leg_of_height(body, h_R: float) -> float:
+    """:meth:`BodyModel.q_of_h` on a :class:`BodyConstants` record element."""
+    return (h_R - body.h_at_q0) / body.dh_dq

@@ -9,14 +9,15 @@ standard LQR sign, so our K is the negative of the paper's.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import mujoco
+import numpy as np
 
 from teleop_env.params import ControlParams, G, RobotParams
-from teleop_env.robot.body import ARM_REST, BodyModel
-from teleop_env.robot.gains import GainSchedule
-from teleop_env.robot.payload import PayloadSetpoint
+from teleop_env.records import Record, jit
+from teleop_env.robot.body import ARM_REST, BodyConstants, leg_of_height
+from teleop_env.robot.gains import GainSchedule, interpolate
+from teleop_env.robot.payload import PayloadSetpoint, payload_angles
 
 JOINTS = (
     "wheel_left",
@@ -32,8 +33,7 @@ JOINTS = (
 """Actuated joints, in the order of the actuators and of the joint sensors."""
 
 
-@dataclass
-class RobotCommand:
+class RobotCommand(Record):
     """The reference a mapping sends to the robot (SI units; angles in rad).
 
     The balance controller tracks theta_des = theta* + theta_ref and theta_des_dot = theta*_dot +
@@ -58,8 +58,7 @@ class RobotCommand:
     payload_in_setpoint: bool = True  # False: theta* leaves the payload out (Manual)
 
 
-@dataclass
-class RobotState:
+class RobotState(Record):
     """The state estimate the controller builds from its sensors."""
 
     x_R: float = 0.0
@@ -70,48 +69,11 @@ class RobotState:
     yaw_dot: float = 0.0
     h_R: float = 0.0
     h_R_dot: float = 0.0
-    arm_pos: list[float] = field(default_factory=lambda: [0.0] * 6)
-    arm_vel: list[float] = field(default_factory=lambda: [0.0] * 6)
+    arm_pos: tuple = (0.0,) * 6  # rad, shoulder pitch, roll, elbow: left, then right
+    arm_vel: tuple = (0.0,) * 6  # rad/s
 
 
-class SensorReader:
-    """Turns ``data.sensordata`` into a :class:`RobotState` (IMU quaternion and gyro, encoders)."""
-
-    def __init__(self, model: mujoco.MjModel, robot: RobotParams) -> None:
-        def adr(name: str) -> int:
-            return int(model.sensor_adr[model.sensor(name).id])
-
-        self.quat = adr("imu_quat")
-        self.gyro = adr("imu_gyro")
-        self.pos = [adr(f"{j}_pos") for j in JOINTS]
-        self.vel = [adr(f"{j}_vel") for j in JOINTS]
-        self.r_w, self.b_w = robot.r_w, robot.b_w
-        self.body = BodyModel(robot)
-
-    def read(self, sensordata, state: RobotState) -> RobotState:
-        s = sensordata.tolist()  # Python floats: numpy scalars would slow every operation below
-        w, x, y, z = s[self.quat], s[self.quat + 1], s[self.quat + 2], s[self.quat + 3]
-        theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - x * z))))
-        theta_dot = s[self.gyro + 1]
-        pos, vel = self.pos, self.vel
-        # Absolute wheel angles are the encoder angles plus the body's pitch.
-        ql, qr = s[pos[0]], s[pos[1]]
-        vl, vr = s[vel[0]], s[vel[1]]
-        state.theta_R = theta
-        state.theta_R_dot = theta_dot
-        state.x_R = self.r_w * (0.5 * (ql + qr) + theta)
-        state.x_R_dot = self.r_w * (0.5 * (vl + vr) + theta_dot)
-        state.yaw = self.r_w * (qr - ql) / self.b_w
-        state.yaw_dot = self.r_w * (vr - vl) / self.b_w
-        state.h_R = self.body.h_of_q(s[pos[2]])
-        state.h_R_dot = self.body.dh_dq * s[vel[2]]
-        for i in range(6):
-            state.arm_pos[i] = s[pos[3 + i]]
-            state.arm_vel[i] = s[vel[3 + i]]
-        return state
-
-
-class WholeBodyController:
+class WholeBodyController(BodyConstants):
     """Computes the nine actuator commands from the sensors and a :class:`RobotCommand`.
 
     After each call, ``theta_star``/``theta_star_dot`` (the setpoint tracked), ``theta_eq``/
@@ -120,126 +82,239 @@ class WholeBodyController:
     estimate ``state`` describe what it did.
     """
 
+    # Constants of the 1 kHz loop (from RobotParams, ControlParams and the sensor layout).
+    dt: float = 0.001
+    h_R_min: float = 0.0
+    h_R_max: float = 1.0
+    r_w: float = 0.06
+    b_w: float = 0.2
+    tau_wheel: float = 0.0
+    F_leg_max: float = 0.0
+    tau_shoulder: float = 0.0
+    tau_roll: float = 0.0
+    tau_elbow: float = 0.0
+    phi_1_range: tuple = (0.0, 0.0)
+    phi_2_range: tuple = (0.0, 0.0)
+    m_on_legs: float = 0.0  # kg, what rides on the leg joint
+    g_fore: float = 0.0  # N m per unit sine: a forearm's own gravity torque
+    g_sh: float = 0.0  # N m per unit sine: an arm's own gravity torque at the shoulder
+    g_fore_kg: float = 0.0  # N m per kg held in a hand, at the elbow
+    g_sh_kg: float = 0.0  # N m per kg held in a hand, at the shoulder
+    mass_error: float = 0.0
+    compensation_ramp: float = 1.0
+    height_rate: float = 0.0
+    leg_kp: float = 0.0
+    leg_kd: float = 0.0
+    yaw_kp: float = 0.0
+    yaw_kd: float = 0.0
+    arm_kp: float = 0.0
+    arm_kd: float = 0.0
+    roll_kp: float = 0.0
+    roll_kd: float = 0.0
+    roll_open: float = 0.0
+    roll_squeeze: float = 0.0
+    squeeze_torque: float = 0.0
+    adr_quat: int = 0  # addresses in data.sensordata: IMU quaternion, gyro, joint positions, velocities
+    adr_gyro: int = 0
+    adr_pos: tuple = (0,) * len(JOINTS)
+    adr_vel: tuple = (0,) * len(JOINTS)
+    # The state.
+    h_ref: float = 0.0  # m, the rate-limited height reference
+    alpha: float = 0.0  # compensation ramp, 0..1
+    theta_star: float = 0.0  # rad, the setpoint tracked
+    theta_star_dot: float = 0.0
+    theta_eq: float = 0.0  # rad, the equilibrium of Eqs. 7-10, tracked or not
+    theta_eq_dot: float = 0.0
+    payload_estimate: float = 0.0  # kg, the a-priori mass with its error
+    u: float = 0.0  # N, total wheel force
+    wheel_saturated: bool = False
+
     def __init__(self, model: mujoco.MjModel, robot: RobotParams, control: ControlParams) -> None:
-        self.p, self.c = robot, control
-        self.body = BodyModel(robot)
+        def adr(name: str) -> int:
+            return int(model.sensor_adr[model.sensor(name).id])
+
+        c = control
+        L1, L2 = robot.L_1, robot.L_2
+        super().__init__(
+            robot,
+            dt=float(model.opt.timestep),
+            h_R_min=robot.h_R_min,
+            h_R_max=robot.h_R_max,
+            r_w=robot.r_w,
+            b_w=robot.b_w,
+            tau_wheel=robot.tau_wheel,
+            F_leg_max=robot.leg_force_limit,
+            tau_shoulder=robot.tau_shoulder,
+            tau_roll=robot.tau_roll,
+            tau_elbow=robot.tau_elbow,
+            phi_1_range=robot.phi_1_range,
+            phi_2_range=robot.phi_2_range,
+            m_on_legs=robot.m_torso + 2 * robot.m_arm,
+            g_fore=G * robot.m_forearm * L2 / 2,
+            g_sh=G * (robot.m_upper_arm * L1 / 2 + robot.m_forearm * L1),
+            g_fore_kg=G * L2,
+            g_sh_kg=G * L1,
+            **{n: getattr(c, n) for n in _CONTROL_FIELDS},
+            adr_quat=adr("imu_quat"),
+            adr_gyro=adr("imu_gyro"),
+            adr_pos=tuple(adr(f"{j}_pos") for j in JOINTS),
+            adr_vel=tuple(adr(f"{j}_vel") for j in JOINTS),
+        )
+        self.c = control
         self.schedule = GainSchedule(robot, control)
         self.setpoint = PayloadSetpoint(robot)
-        self.sensors = SensorReader(model, robot)
-        self.dt = float(model.opt.timestep)
         self.state = RobotState()
-        self.ctrl = [0.0] * len(JOINTS)
-        # Derived constants as plain floats: the loop runs at 1 kHz.
-        self._m_on_legs = robot.m_torso + 2 * robot.m_arm
-        self._F_leg_max = robot.leg_force_limit
-        L1, L2 = robot.L_1, robot.L_2
-        # Gravity torques: the links' own (N m per unit sine) and per kg held in a hand.
-        self._g_fore = G * robot.m_forearm * L2 / 2
-        self._g_sh = G * (robot.m_upper_arm * L1 / 2 + robot.m_forearm * L1)
-        self._g_fore_kg, self._g_sh_kg = G * L2, G * L1
+        self.ctrl = np.zeros(len(JOINTS))
         self.reset()
 
     def reset(self, h_R: float | None = None) -> None:
         self.h_ref = self.p.h_R_nom if h_R is None else h_R
-        self.alpha = 0.0  # compensation ramp, 0..1
-        self.theta_star = self.theta_star_dot = 0.0  # the setpoint tracked
-        self.theta_eq = self.theta_eq_dot = 0.0  # the equilibrium of Eqs. 7-10, tracked or not
-        self.payload_estimate = 0.0  # kg, the a-priori mass with its error
+        self.alpha = 0.0
+        self.theta_star = self.theta_star_dot = 0.0
+        self.theta_eq = self.theta_eq_dot = 0.0
+        self.payload_estimate = 0.0
         self.u = 0.0
         self.wheel_saturated = False
 
-    def compute(self, sensordata, cmd: RobotCommand) -> list[float]:
-        p, c = self.p, self.c
-        s = self.sensors.read(sensordata, self.state)
-        dt = self.dt
-        m_est = cmd.payload_mass * (1.0 + c.mass_error)
+    def compute(self, sensordata: np.ndarray, cmd: RobotCommand) -> np.ndarray:
+        """The actuator commands (``ctrl``, in the order of ``JOINTS``) for this 1 ms step."""
+        control(self.array, self.state.array, cmd.array, self.schedule.table, sensordata, self.ctrl)
+        return self.ctrl
 
-        # Payload setpoint, with the compensation ramped at 1 / compensation_ramp per second.
-        target = 1.0 if cmd.compensate else 0.0
-        step = dt / c.compensation_ramp
-        alpha_dot = 0.0
-        if self.alpha < target:
-            self.alpha = min(target, self.alpha + step)
-            alpha_dot = 1.0 / c.compensation_ramp
-        elif self.alpha > target:
-            self.alpha = max(target, self.alpha - step)
-            alpha_dot = -1.0 / c.compensation_ramp
-        ap, av = s.arm_pos, s.arm_vel
-        phi_1 = 0.5 * (ap[0] + ap[3])
-        phi_2 = 0.5 * (ap[2] + ap[5])
-        self.payload_estimate = m_est
-        (self.theta_eq, self.theta_eq_dot), own = self.setpoint.both(
-            s.h_R,
-            phi_1,
-            phi_2,
-            self.alpha * m_est,
-            0.5 * (av[0] + av[3]),
-            0.5 * (av[2] + av[5]),
-            alpha_dot * m_est,
-            s.h_R_dot,
-        )
-        if cmd.payload_in_setpoint:
-            self.theta_star, self.theta_star_dot = self.theta_eq, self.theta_eq_dot
-        else:
-            self.theta_star, self.theta_star_dot = own
 
-        # Legs: rate-limited height reference, PD with gravity feed-forward of what rides on them.
-        h_des = min(max(cmd.h_des, p.h_R_min), p.h_R_max)
-        dh = c.height_rate * dt
-        h_step = min(max(h_des - self.h_ref, -dh), dh)
-        self.h_ref += h_step
-        body = self.body
-        q_leg = body.q_of_h(s.h_R)
-        q_dot = s.h_R_dot / body.dh_dq
-        # What the legs and arms carry: the known mass, ramped in with the compensation, so that
-        # closing the hands on an object still resting on its stand does not fling the arms up.
-        held = self.alpha * m_est if cmd.grip > 0.5 else 0.0
-        m_up = self._m_on_legs + held
-        q_ref_dot = h_step / dt / body.dh_dq
-        F_dyn = c.leg_kp * (body.q_of_h(self.h_ref) - q_leg) + c.leg_kd * (q_ref_dot - q_dot)
-        F_leg = m_up * G * math.cos(s.theta_R) + F_dyn
+_CONTROL_FIELDS = (
+    "mass_error",
+    "compensation_ramp",
+    "height_rate",
+    "leg_kp",
+    "leg_kd",
+    "yaw_kp",
+    "yaw_kd",
+    "arm_kp",
+    "arm_kd",
+    "roll_kp",
+    "roll_kd",
+    "roll_open",
+    "roll_squeeze",
+    "squeeze_torque",
+)
 
-        # Balance (Eq. 6) with leg-force cancellation (Eq. 5).
-        K, k_fl = self.schedule.gains(s.h_R)
-        e_theta = s.theta_R - (self.theta_star + cmd.theta_ref)
-        e_theta_dot = s.theta_R_dot - (self.theta_star_dot + cmd.theta_dot_ref)
-        u = -K[1] * e_theta - K[3] * e_theta_dot + cmd.F_ff + k_fl * F_dyn * math.sin(s.theta_R)
-        if cmd.position_gain > 0.0:
-            u -= cmd.position_gain * (K[0] * (s.x_R - cmd.x_des) + K[2] * (s.x_R_dot - cmd.x_dot_des))
-        self.u = u
 
-        # Wheels: common torque r_w u, yaw PD as a differential torque (right wheel is -y).
-        yaw_err = (cmd.yaw_des - s.yaw + math.pi) % (2 * math.pi) - math.pi
-        tau_yaw = c.yaw_kp * yaw_err - c.yaw_kd * s.yaw_dot
-        tau = 0.5 * p.r_w * u
-        lim = p.tau_wheel
-        tl, tr = tau - 0.5 * tau_yaw, tau + 0.5 * tau_yaw
-        self.wheel_saturated = abs(tl) >= lim or abs(tr) >= lim
-        ctrl = self.ctrl
-        ctrl[0] = min(max(tl, -lim), lim)
-        ctrl[1] = min(max(tr, -lim), lim)
-        F_max = self._F_leg_max
-        ctrl[2] = min(max(F_leg, -F_max), F_max)
+@jit
+def read_sensors(k, sensordata, state) -> None:
+    """The state estimate (a :class:`RobotState` record) from the IMU quaternion and gyro and the
+    encoders, with the sensor addresses of the controller record ``k``."""
+    s = sensordata
+    q = k.adr_quat
+    w, x, y, z = s[q], s[q + 1], s[q + 2], s[q + 3]
+    theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - x * z))))
+    theta_dot = s[k.adr_gyro + 1]
+    pos, vel = k.adr_pos, k.adr_vel
+    # Absolute wheel angles are the encoder angles plus the body's pitch.
+    ql, qr = s[pos[0]], s[pos[1]]
+    vl, vr = s[vel[0]], s[vel[1]]
+    state.theta_R = theta
+    state.theta_R_dot = theta_dot
+    state.x_R = k.r_w * (0.5 * (ql + qr) + theta)
+    state.x_R_dot = k.r_w * (0.5 * (vl + vr) + theta_dot)
+    state.yaw = k.r_w * (qr - ql) / k.b_w
+    state.yaw_dot = k.r_w * (vr - vl) / k.b_w
+    state.h_R = k.h_at_q0 + k.dh_dq * s[pos[2]]
+    state.h_R_dot = k.dh_dq * s[vel[2]]
+    for i in range(6):
+        state.arm_pos[i] = s[pos[3 + i]]
+        state.arm_vel[i] = s[vel[3 + i]]
 
-        # Arms: joint PD with gravity compensation of the links and half the held object each.
-        lo1, hi1 = p.phi_1_range
-        lo2, hi2 = p.phi_2_range
-        phi_1_des = min(max(cmd.phi_1, lo1), hi1)
-        phi_2_des = min(max(cmd.phi_2, lo2), hi2)
-        m_o = 0.5 * held
-        grip = min(max(cmd.grip, 0.0), 1.0)
-        roll_des = c.roll_open + grip * (c.roll_squeeze - c.roll_open)
-        roll_floor = -max(c.squeeze_torque * grip, 1.0)
-        k_fore = self._g_fore + m_o * self._g_fore_kg
-        k_sh = self._g_sh + m_o * self._g_sh_kg
-        for k in (0, 3):
-            a1 = s.theta_R + ap[k]
-            g_fore = k_fore * math.sin(a1 + ap[k + 2])
-            g_sh = k_sh * math.sin(a1) + g_fore
-            t1 = c.arm_kp * (phi_1_des - ap[k]) - c.arm_kd * av[k] - g_sh
-            t2 = c.arm_kp * (phi_2_des - ap[k + 2]) - c.arm_kd * av[k + 2] - g_fore
-            tr_ = c.roll_kp * (roll_des - ap[k + 1]) - c.roll_kd * av[k + 1]
-            ctrl[3 + k] = min(max(t1, -p.tau_shoulder), p.tau_shoulder)
-            ctrl[4 + k] = min(max(tr_, roll_floor), p.tau_roll)
-            ctrl[5 + k] = min(max(t2, -p.tau_elbow), p.tau_elbow)
-        return ctrl
+
+@jit
+def control(controller, robot_state, command, table, sensordata, ctrl) -> None:
+    """:meth:`WholeBodyController.compute` on the records' arrays: writes ``ctrl``."""
+    k, s, cmd = controller[0], robot_state[0], command[0]
+    read_sensors(k, sensordata, s)
+    dt = k.dt
+    m_est = cmd.payload_mass * (1.0 + k.mass_error)
+
+    # Payload setpoint, with the compensation ramped at 1 / compensation_ramp per second.
+    target = 1.0 if cmd.compensate else 0.0
+    step = dt / k.compensation_ramp
+    alpha_dot = 0.0
+    if k.alpha < target:
+        k.alpha = min(target, k.alpha + step)
+        alpha_dot = 1.0 / k.compensation_ramp
+    elif k.alpha > target:
+        k.alpha = max(target, k.alpha - step)
+        alpha_dot = -1.0 / k.compensation_ramp
+    ap, av = s.arm_pos, s.arm_vel
+    phi_1 = 0.5 * (ap[0] + ap[3])
+    phi_2 = 0.5 * (ap[2] + ap[5])
+    k.payload_estimate = m_est
+    k.theta_eq, k.theta_eq_dot, own, own_dot = payload_angles(
+        k,
+        s.h_R,
+        phi_1,
+        phi_2,
+        k.alpha * m_est,
+        0.5 * (av[0] + av[3]),
+        0.5 * (av[2] + av[5]),
+        alpha_dot * m_est,
+        s.h_R_dot,
+    )
+    if cmd.payload_in_setpoint:
+        k.theta_star, k.theta_star_dot = k.theta_eq, k.theta_eq_dot
+    else:
+        k.theta_star, k.theta_star_dot = own, own_dot
+
+    # Legs: rate-limited height reference, PD with gravity feed-forward of what rides on them.
+    h_des = min(max(cmd.h_des, k.h_R_min), k.h_R_max)
+    dh = k.height_rate * dt
+    h_step = min(max(h_des - k.h_ref, -dh), dh)
+    k.h_ref += h_step
+    q_leg = leg_of_height(k, s.h_R)
+    q_dot = s.h_R_dot / k.dh_dq
+    # What the legs and arms carry: the known mass, ramped in with the compensation, so that
+    # closing the hands on an object still resting on its stand does not fling the arms up.
+    held = k.alpha * m_est if cmd.grip > 0.5 else 0.0
+    m_up = k.m_on_legs + held
+    q_ref_dot = h_step / dt / k.dh_dq
+    F_dyn = k.leg_kp * (leg_of_height(k, k.h_ref) - q_leg) + k.leg_kd * (q_ref_dot - q_dot)
+    F_leg = m_up * G * math.cos(s.theta_R) + F_dyn
+
+    # Balance (Eq. 6) with leg-force cancellation (Eq. 5).
+    K0, K1, K2, K3, k_fl = interpolate(table, s.h_R)
+    e_theta = s.theta_R - (k.theta_star + cmd.theta_ref)
+    e_theta_dot = s.theta_R_dot - (k.theta_star_dot + cmd.theta_dot_ref)
+    u = -K1 * e_theta - K3 * e_theta_dot + cmd.F_ff + k_fl * F_dyn * math.sin(s.theta_R)
+    if cmd.position_gain > 0.0:
+        u -= cmd.position_gain * (K0 * (s.x_R - cmd.x_des) + K2 * (s.x_R_dot - cmd.x_dot_des))
+    k.u = u
+
+    # Wheels: common torque r_w u, yaw PD as a differential torque (right wheel is -y).
+    yaw_err = (cmd.yaw_des - s.yaw + math.pi) % (2 * math.pi) - math.pi
+    tau_yaw = k.yaw_kp * yaw_err - k.yaw_kd * s.yaw_dot
+    tau = 0.5 * k.r_w * u
+    lim = k.tau_wheel
+    tl, tr = tau - 0.5 * tau_yaw, tau + 0.5 * tau_yaw
+    k.wheel_saturated = abs(tl) >= lim or abs(tr) >= lim
+    ctrl[0] = min(max(tl, -lim), lim)
+    ctrl[1] = min(max(tr, -lim), lim)
+    ctrl[2] = min(max(F_leg, -k.F_leg_max), k.F_leg_max)
+
+    # Arms: joint PD with gravity compensation of the links and half the held object each.
+    phi_1_des = min(max(cmd.phi_1, k.phi_1_range[0]), k.phi_1_range[1])
+    phi_2_des = min(max(cmd.phi_2, k.phi_2_range[0]), k.phi_2_range[1])
+    m_o = 0.5 * held
+    grip = min(max(cmd.grip, 0.0), 1.0)
+    roll_des = k.roll_open + grip * (k.roll_squeeze - k.roll_open)
+    roll_floor = -max(k.squeeze_torque * grip, 1.0)
+    k_fore = k.g_fore + m_o * k.g_fore_kg
+    k_sh = k.g_sh + m_o * k.g_sh_kg
+    for j in (0, 3):
+        a1 = s.theta_R + ap[j]
+        g_fore = k_fore * math.sin(a1 + ap[j + 2])
+        g_sh = k_sh * math.sin(a1) + g_fore
+        t1 = k.arm_kp * (phi_1_des - ap[j]) - k.arm_kd * av[j] - g_sh
+        t2 = k.arm_kp * (phi_2_des - ap[j + 2]) - k.arm_kd * av[j + 2] - g_fore
+        tr_ = k.roll_kp * (roll_des - ap[j + 1]) - k.roll_kd * av[j + 1]
+        ctrl[3 + j] = min(max(t1, -k.tau_shoulder), k.tau_shoulder)
+        ctrl[4 + j] = min(max(tr_, roll_floor), k.tau_roll)
+        ctrl[5 + j] = min(max(t2, -k.tau_elbow), k.tau_elbow)

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import bisect
 import functools
 
 import numpy as np
 import scipy.linalg
 
 from teleop_env.params import ControlParams, RobotParams
+from teleop_env.records import jit
 from teleop_env.robot.reduced import pendulum
 
 
@@ -22,28 +22,40 @@ class GainSchedule:
     """K_LQR(h_R) and the leg-force cancellation gain, both linear in h_R between grid heights.
 
     Heights outside the grid use its end gains (the grid covers the robot's range with margin).
-    Lookups return Python floats: they run at 1 kHz, where numpy's call overhead would dominate.
     ``heights``, ``K`` and ``k_fl`` are tuples: environments with the same parameters share them.
+    ``table`` holds them as rows [h, k_x, k_theta, k_x_dot, k_theta_dot, k_fl] for the kernels.
     """
 
     def __init__(self, robot: RobotParams, control: ControlParams) -> None:
         self.heights, self.K, self.k_fl = _design(robot, control)
-
-    def _bracket(self, h_R: float) -> tuple[int, float]:
-        hs = self.heights
-        if h_R <= hs[0]:
-            return 0, 0.0
-        if h_R >= hs[-1]:
-            return len(hs) - 2, 1.0
-        i = bisect.bisect_right(hs, h_R) - 1
-        return i, (h_R - hs[i]) / (hs[i + 1] - hs[i])
+        self.table = np.array([(h, *K, k) for h, K, k in zip(self.heights, self.K, self.k_fl, strict=True)])
 
     def gains(self, h_R: float) -> tuple[list[float], float]:
         """(K as [k_x, k_theta, k_x_dot, k_theta_dot], leg-force cancellation gain) at h_R."""
-        i, w = self._bracket(h_R)
-        K0, K1 = self.K[i], self.K[i + 1]
-        K = [k0 + w * (k1 - k0) for k0, k1 in zip(K0, K1, strict=True)]
-        return K, self.k_fl[i] + w * (self.k_fl[i + 1] - self.k_fl[i])
+        *K, k_fl = interpolate(self.table, h_R)
+        return K, k_fl
+
+
+@jit
+def interpolate(table, h_R: float) -> tuple[float, float, float, float, float]:
+    """(k_x, k_theta, k_x_dot, k_theta_dot, k_fl) at h_R from a :attr:`GainSchedule.table`."""
+    hs = table[:, 0]
+    n = hs.size
+    if h_R <= hs[0]:
+        i, w = 0, 0.0
+    elif h_R >= hs[n - 1]:
+        i, w = n - 2, 1.0
+    else:
+        i = np.searchsorted(hs, h_R, side="right") - 1
+        w = (h_R - hs[i]) / (hs[i + 1] - hs[i])
+    a, b = table[i], table[i + 1]
+    return (
+        a[1] + w * (b[1] - a[1]),
+        a[2] + w * (b[2] - a[2]),
+        a[3] + w * (b[3] - a[3]),
+        a[4] + w * (b[4] - a[4]),
+        a[5] + w * (b[5] - a[5]),
+    )
 
 
 @functools.cache  # the parameters are frozen dataclasses: every environment with them shares one design

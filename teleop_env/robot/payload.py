@@ -17,18 +17,12 @@ from __future__ import annotations
 
 import math
 
-from teleop_env.params import RobotParams
-from teleop_env.robot.body import BodyModel
+from teleop_env.records import jit
+from teleop_env.robot.body import BodyConstants, leg_of_height
 
 
-class PayloadSetpoint:
+class PayloadSetpoint(BodyConstants):
     """theta*(phi_1, phi_2, m_obj, h_R) for a robot holding an object with both hands."""
-
-    def __init__(self, robot: RobotParams) -> None:
-        self.p = robot
-        self.body = BodyModel(robot)
-        self.m_torso = robot.m_torso  # the masses, as plain floats for the 1 kHz loop
-        self.m_upper2, self.m_fore2 = 2 * robot.m_upper_arm, 2 * robot.m_forearm
 
     def __call__(self, *args: float, **kwargs: float) -> tuple[float, float]:
         """(theta*, theta*_dot) in rad and rad/s with the object: the first half of :meth:`both`."""
@@ -48,31 +42,50 @@ class PayloadSetpoint:
         """(theta*, theta*_dot) with the object and without it (the robot's own body only)."""
         if not m_obj >= 0.0:  # also catches NaN
             raise ValueError(f"m_obj must be a non-negative mass in kg, got {m_obj!r}")
-        p, body, mt, mu, mf = self.p, self.body, self.m_torso, self.m_upper2, self.m_fore2
-        q = body.q_of_h(h_R)
-        q_dot = h_R_dot / body.dh_dq
-        zs = q + body.shoulder_offset
-        s1, c1 = math.sin(phi_1), math.cos(phi_1)
-        s12, c12 = math.sin(phi_1 + phi_2), math.cos(phi_1 + phi_2)
-        w12 = phi_1_dot + phi_2_dot
-        L1, L2 = p.L_1, p.L_2
-        h1, h2 = L1 / 2, L2 / 2
-        # Sums of m x, m z and their rates over the torso and both arms' links (point masses).
-        f1 = -(mu * h1 * s1 + mf * (L1 * s1 + h2 * s12))
-        f2 = mt * q + mu * (zs + h1 * c1) + mf * (zs + L1 * c1 + h2 * c12)
-        f1d = -(mu * h1 * c1 * phi_1_dot + mf * (L1 * c1 * phi_1_dot + h2 * c12 * w12))
-        f2d = (mt + mu + mf) * q_dot - mu * h1 * s1 * phi_1_dot - mf * (L1 * s1 * phi_1_dot + h2 * s12 * w12)
-        own = self._angle(f1, f2, f1d, f2d)
-        x_ee, z_ee = L1 * s1 + L2 * s12, zs + L1 * c1 + L2 * c12
-        xd_ee = L1 * c1 * phi_1_dot + L2 * c12 * w12
-        zd_ee = q_dot - L1 * s1 * phi_1_dot - L2 * s12 * w12
-        f1 -= m_obj * x_ee
-        f2 += m_obj * z_ee
-        f1d -= m_obj_dot * x_ee + m_obj * xd_ee
-        f2d += m_obj_dot * z_ee + m_obj * zd_ee
-        return self._angle(f1, f2, f1d, f2d), own
+        a = payload_angles(self.array[0], h_R, phi_1, phi_2, m_obj, phi_1_dot, phi_2_dot, m_obj_dot, h_R_dot)
+        return (a[0], a[1]), (a[2], a[3])
 
-    @staticmethod
-    def _angle(f1: float, f2: float, f1d: float, f2d: float) -> tuple[float, float]:
-        """theta* = atan2(f_1, f_2) (Eq. 9) and its rate (Eq. 10)."""
-        return math.atan2(f1, f2), (f2 * f1d - f1 * f2d) / (f1 * f1 + f2 * f2)
+
+@jit
+def payload_angles(
+    r,
+    h_R: float,
+    phi_1: float,
+    phi_2: float,
+    m_obj: float,
+    phi_1_dot: float,
+    phi_2_dot: float,
+    m_obj_dot: float,
+    h_R_dot: float,
+) -> tuple[float, float, float, float]:
+    """(theta*, theta*_dot) with the object, then without it, on a :class:`BodyConstants` record."""
+    mt, mu, mf = r.m_torso, r.m_upper2, r.m_fore2
+    q = leg_of_height(r, h_R)
+    q_dot = h_R_dot / r.dh_dq
+    zs = q + r.shoulder_offset
+    s1, c1 = math.sin(phi_1), math.cos(phi_1)
+    s12, c12 = math.sin(phi_1 + phi_2), math.cos(phi_1 + phi_2)
+    w12 = phi_1_dot + phi_2_dot
+    L1, L2 = r.L_1, r.L_2
+    h1, h2 = L1 / 2, L2 / 2
+    # Sums of m x, m z and their rates over the torso and both arms' links (point masses).
+    f1 = -(mu * h1 * s1 + mf * (L1 * s1 + h2 * s12))
+    f2 = mt * q + mu * (zs + h1 * c1) + mf * (zs + L1 * c1 + h2 * c12)
+    f1d = -(mu * h1 * c1 * phi_1_dot + mf * (L1 * c1 * phi_1_dot + h2 * c12 * w12))
+    f2d = (mt + mu + mf) * q_dot - mu * h1 * s1 * phi_1_dot - mf * (L1 * s1 * phi_1_dot + h2 * s12 * w12)
+    own, own_dot = _angle(f1, f2, f1d, f2d)
+    x_ee, z_ee = L1 * s1 + L2 * s12, zs + L1 * c1 + L2 * c12
+    xd_ee = L1 * c1 * phi_1_dot + L2 * c12 * w12
+    zd_ee = q_dot - L1 * s1 * phi_1_dot - L2 * s12 * w12
+    f1 -= m_obj * x_ee
+    f2 += m_obj * z_ee
+    f1d -= m_obj_dot * x_ee + m_obj * xd_ee
+    f2d += m_obj_dot * z_ee + m_obj * zd_ee
+    theta, theta_dot = _angle(f1, f2, f1d, f2d)
+    return theta, theta_dot, own, own_dot
+
+
+@jit
+def _angle(f1: float, f2: float, f1d: float, f2d: float) -> tuple[float, float]:
+    """theta* = atan2(f_1, f_2) (Eq. 9) and its rate (Eq. 10)."""
+    return math.atan2(f1, f2), (f2 * f1d - f1 * f2d) / (f1 * f1 + f2 * f2)

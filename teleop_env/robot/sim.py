@@ -43,6 +43,7 @@ class RobotSim:
         self.box_qadr = int(m.jnt_qposadr[m.joint("box").id])
         self.box_id = m.body("box").id
         self.barbell_id = m.body("barbell").id
+        self._hands = (m.site("hand_left").id, m.site("hand_right").id)
 
     @property
     def time(self) -> float:
@@ -96,8 +97,8 @@ class RobotSim:
 
     def hands_centre(self) -> np.ndarray:
         """The point midway between the two hands (the end effector of Eq. 8), world frame, m."""
-        d = self.data
-        return 0.5 * (d.site("hand_left").xpos + d.site("hand_right").xpos)
+        xpos = self.data.site_xpos
+        return 0.5 * (xpos[self._hands[0]] + xpos[self._hands[1]])
 
     def place_box_in_hands(self) -> None:
         """Put the box at rest between the pads, level, its CoM ``grip_above`` below the hands."""
