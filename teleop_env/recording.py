@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import subprocess
-from dataclasses import astuple, dataclass, fields
+from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
 from typing import Any
@@ -25,7 +25,7 @@ from teleop_env.robot.controller import JOINTS, RobotCommand
 
 SIDECAR = "meta/teleop_episodes.jsonl"
 ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
-COMMAND = tuple(f.name for f in fields(RobotCommand))
+COMMAND = RobotCommand.dtype.names
 """The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
 ENVIRONMENT_STATE = (
     "obj_x",
@@ -186,7 +186,7 @@ class EpisodeLogger(gym.Wrapper):
             "observation.robot_joints": np.array(joints, dtype=np.float32),
             "observation.robot_body": np.array([getattr(s, k) for k in ROBOT_BODY], dtype=np.float32),
             "observation.F_hmi": np.array([u._F], dtype=np.float32),
-            "robot_command": np.array(astuple(sim.command), dtype=np.float32),
+            "robot_command": np.array(sim.command.array[0].tolist(), dtype=np.float32),
             "mujoco_state": self._state.copy(),
             "task": self.task_text,
         }
