@@ -189,7 +189,7 @@ class TeleopEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (len(self.action_names),):
             raise ValueError(f"action must have shape ({len(self.action_names)},), got {np.shape(action)}")
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError(f"action has non-finite entries: {a.tolist()}")
         clipped = int(np.count_nonzero(np.abs(a) > 1.0))
         self._clipped_total += clipped
@@ -233,7 +233,7 @@ class TeleopEnv(gym.Env):
 
         # A blow-up: NaNs, or MuJoCo's own reset after a bad acceleration (reported, not ignored).
         count, warnings = self._warnings()
-        finite = np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
+        finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
         unstable = count != self._unstable_count or not finite
         self._unstable_count = count
         if unstable:
@@ -364,9 +364,8 @@ class TeleopEnv(gym.Env):
         d, floor, obj, torso = self.sim.data, self._floor, self._obj_geoms, self._torso_geoms
         pads: set[int] = set()
         torso_down = obj_down = False
-        for i in range(d.ncon):
-            c = d.contact[i]
-            for a, b in ((int(c.geom1), int(c.geom2)), (int(c.geom2), int(c.geom1))):
+        for g1, g2 in d.contact.geom.tolist():
+            for a, b in ((g1, g2), (g2, g1)):
                 if a in self._pad_geoms and b in obj:
                     pads.add(a)
                 elif a == floor:

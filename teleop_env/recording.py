@@ -178,7 +178,7 @@ class EpisodeLogger(gym.Wrapper):
         quat = d.xquat[task.obj_id]
         tdx, tdz = task.target_vector()
         mujoco.mj_getState(m, d, self._state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        joints = [d.sensordata[a] for a in ctl.sensors.pos] + [d.sensordata[a] for a in ctl.sensors.vel]
+        joints = [*d.sensordata[ctl.adr_pos], *d.sensordata[ctl.adr_vel]]
         frame = {
             "observation.state": np.asarray(obs, dtype=np.float32),
             "action": action,

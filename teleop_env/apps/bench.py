@@ -3,7 +3,8 @@
 For each mapping (on Carry, held in place so that episodes do not end):
 (a) raw MuJoCo stepping of the same scene model with constant controls, (b) the full environment
 (pilot body, mapping, controller, haptics, task) driven by the scripted pilot, without rendering:
-microseconds per physics step of both, their ratio, pilot steps per second, real-time factor.
+microseconds per physics step of both, their ratio, pilot steps per second, real-time factor (the
+scripted pilot's own time per step, the policy's and not the environment's, is reported apart).
 Then (c) vector-environment throughput with 1 and 2 worker processes, (d) the recording overhead,
 state only and with a 96x128 first-person video, (e) render frames per second. Timings on shared
 machines are noisy: each figure is the median of ``--repeats`` runs.
@@ -35,18 +36,24 @@ def _env(mapping: str, **kwargs):
     return gym.make(f"teleop/Carry-{mapping}-v0", max_episode_steps=10**9, **kwargs)
 
 
-def _drive(env, steps: int, seed: int = 0) -> float:
-    """Seconds per pilot step of ``env`` under the scripted pilot (after a short warm-up)."""
+def _drive(env, steps: int, seed: int = 0) -> tuple[float, float]:
+    """Seconds per pilot step of ``env.step`` and of the scripted pilot's ``act`` that drives it
+    (the policy, timed apart from the environment), after a short warm-up."""
     from agents.scripted import ScriptedPilot
 
     pilot = ScriptedPilot(env, seed=seed)
     obs, _ = env.reset(seed=seed, options=HOLD)
     for _ in range(10):
         obs, *_ = env.step(pilot.act(obs))
-    t = time.perf_counter()
+    t_env = t_pilot = 0.0
     for _ in range(steps):
-        obs, *_ = env.step(pilot.act(obs))
-    return (time.perf_counter() - t) / steps
+        t0 = time.perf_counter()
+        action = pilot.act(obs)
+        t1 = time.perf_counter()
+        obs, *_ = env.step(action)
+        t_env += time.perf_counter() - t1
+        t_pilot += t1 - t0
+    return t_env / steps, t_pilot / steps
 
 
 def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
@@ -54,9 +61,11 @@ def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
 
     env = _env(mapping)
     u = env.unwrapped
-    raw, full = [], []
+    raw, full, pilot = [], [], []
     for _ in range(repeats):
-        full.append(_drive(env, steps) / u.n_substeps)
+        t_env, t_pilot = _drive(env, steps)
+        full.append(t_env / u.n_substeps)
+        pilot.append(t_pilot)
         d = mujoco.MjData(u.model)
         d.qpos[:], d.qvel[:], d.ctrl[:] = u.data.qpos, u.data.qvel, u.data.ctrl
         n = steps * u.n_substeps
@@ -70,6 +79,7 @@ def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
         "raw_mj_step_us": raw_us,
         "env_us_per_physics_step": full_us,
         "ratio": full_us / raw_us,
+        "pilot_us_per_pilot_step": 1e6 * statistics.median(pilot),
         "pilot_steps_per_s": 1e6 / (full_us * u.n_substeps),
         "real_time_factor": u.model.opt.timestep * 1e6 / full_us,
     }
@@ -99,11 +109,11 @@ def bench_recording(steps: int, repeats: int) -> dict:
     for name, video in (("state_only", ()), ("fpv_96x128", ("fpv",))):
         plain, recorded = [], []
         for _ in range(repeats):
-            plain.append(_drive(_env("DCM"), steps))
+            plain.append(_drive(_env("DCM"), steps)[0])
             tmp = Path(tempfile.mkdtemp())
             rec = TeleopRecorder(_env("DCM"), tmp / "ds", video=video)
             try:
-                recorded.append(_drive(rec, steps))
+                recorded.append(_drive(rec, steps)[0])
             finally:
                 rec.close()
                 shutil.rmtree(tmp, ignore_errors=True)
@@ -156,10 +166,10 @@ def main(argv: list[str] | None = None) -> int:
             report["render_fps_320x240"] = bench_render(20)
     for name, r in report["mappings"].items():
         raw, env_us = r["raw_mj_step_us"], r["env_us_per_physics_step"]
-        rate, rtf = r["pilot_steps_per_s"], r["real_time_factor"]
+        rate, rtf, act = r["pilot_steps_per_s"], r["real_time_factor"], r["pilot_us_per_pilot_step"]
         print(
             f"{name:<9} raw mj_step {raw:6.1f} us   env {env_us:6.1f} us/step   ratio {r['ratio']:4.2f}"
-            f"   {rate:6.0f} pilot steps/s   RTF {rtf:5.1f}"
+            f"   {rate:6.0f} pilot steps/s   RTF {rtf:5.1f}   (pilot {act:.0f} us/step)"
         )
     v = report["vector_pilot_steps_per_s"]
     print(f"vector env: {v['1']:.0f} pilot steps/s with 1 worker, {v['2']:.0f} with 2")
