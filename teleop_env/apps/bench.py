@@ -1,7 +1,9 @@
 """``teleop-bench``: how fast the simulator runs, measured in one run, written as a JSON report.
 
 For each mapping (on Carry, held in place so that episodes do not end):
-(a) raw MuJoCo stepping of the same scene model with constant controls, (b) the full environment
+(a) raw MuJoCo stepping of the same scene model with constant controls, from the states the
+environment passed through (each held for one pilot step, so that both step the same contacts:
+left alone, the robot would fall and step differently), (b) the full environment
 (pilot body, mapping, controller, haptics, task) driven by the scripted pilot, without rendering:
 microseconds per physics step of both, their ratio, pilot steps per second, real-time factor (the
 scripted pilot's own time per step, the policy's and not the environment's, is reported apart).
@@ -36,17 +38,25 @@ def _env(mapping: str, **kwargs):
     return gym.make(f"teleop/Carry-{mapping}-v0", max_episode_steps=10**9, **kwargs)
 
 
-def _drive(env, steps: int, seed: int = 0) -> tuple[float, float]:
+def _drive(env, steps: int, seed: int = 0, states: list | None = None) -> tuple[float, float]:
     """Seconds per pilot step of ``env.step`` and of the scripted pilot's ``act`` that drives it
-    (the policy, timed apart from the environment), after a short warm-up."""
+    (the policy, timed apart from the environment), after a short warm-up. With ``states``, the
+    MuJoCo state and controls at the start of each step are appended to it (outside the timing)."""
+    import mujoco
+
     from agents.scripted import ScriptedPilot
 
     pilot = ScriptedPilot(env, seed=seed)
     obs, _ = env.reset(seed=seed, options=HOLD)
     for _ in range(10):
         obs, *_ = env.step(pilot.act(obs))
+    m, d, spec = env.unwrapped.model, env.unwrapped.data, _state_spec()
     t_env = t_pilot = 0.0
     for _ in range(steps):
+        if states is not None:
+            state = np.empty(mujoco.mj_stateSize(m, spec))
+            mujoco.mj_getState(m, d, state, spec)
+            states.append(state)
         t0 = time.perf_counter()
         action = pilot.act(obs)
         t1 = time.perf_counter()
@@ -56,23 +66,37 @@ def _drive(env, steps: int, seed: int = 0) -> tuple[float, float]:
     return t_env / steps, t_pilot / steps
 
 
-def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
+def _state_spec() -> int:
     import mujoco
 
+    return int(mujoco.mjtState.mjSTATE_INTEGRATION)  # everything mj_step reads, controls included
+
+
+def _raw_step(model, states: list, n: int) -> float:
+    """Seconds per ``mj_step`` of ``n`` steps from each of ``states`` with its controls held."""
+    import mujoco
+
+    d, spec = mujoco.MjData(model), _state_spec()
+    total = 0.0
+    for state in states:
+        mujoco.mj_setState(model, d, state, spec)
+        t = time.perf_counter()
+        for _ in range(n):
+            mujoco.mj_step(model, d)
+        total += time.perf_counter() - t
+    return total / (n * len(states))
+
+
+def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
     env = _env(mapping)
     u = env.unwrapped
     raw, full, pilot = [], [], []
     for _ in range(repeats):
-        t_env, t_pilot = _drive(env, steps)
+        states: list = []
+        t_env, t_pilot = _drive(env, steps, states=states)
         full.append(t_env / u.n_substeps)
         pilot.append(t_pilot)
-        d = mujoco.MjData(u.model)
-        d.qpos[:], d.qvel[:], d.ctrl[:] = u.data.qpos, u.data.qvel, u.data.ctrl
-        n = steps * u.n_substeps
-        t = time.perf_counter()
-        for _ in range(n):
-            mujoco.mj_step(u.model, d)
-        raw.append((time.perf_counter() - t) / n)
+        raw.append(_raw_step(u.model, states, u.n_substeps))
     raw_us, full_us = 1e6 * statistics.median(raw), 1e6 * statistics.median(full)
     env.close()
     return {
