@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from teleop_env.hmi import HapticChannel, HMICommand, PilotBody
-from teleop_env.loop import tick
+from teleop_env.loop import BADQACC, BADQPOS, BADQVEL, MJ_STEP, pilot_step
 from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
 from teleop_env.params import (
@@ -29,11 +29,7 @@ from teleop_env.robot.sim import RobotSim
 from teleop_env.spaces import OBSERVATION_FIELDS, action_fields, box_of, table
 from teleop_env.tasks import TASKS
 
-UNSTABLE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-)  # MuJoCo resets the state after these: a numerical blow-up
+UNSTABLE_WARNINGS = (BADQPOS, BADQVEL, BADQACC)  # MuJoCo resets the state after these: a blow-up
 WARNING_NAMES = tuple(
     mujoco.mjtWarning(k).name.removeprefix("mjWARN_") for k in range(mujoco.mjtWarning.mjNWARNING)
 )
@@ -199,17 +195,22 @@ class TeleopEnv(gym.Env):
         hmi.trigger_right, hmi.trigger_left = bool(phys[5] > 0.5), bool(phys[6] > 0.5)
         self._update_compensation(hmi)
 
-        sim, body, haptics, state = self.sim, self.body, self.haptics, self.sim.controller.state
-        m, d = sim.model, sim.data
+        sim, body, haptics, ctl = self.sim, self.body, self.haptics, self.sim.controller
+        state, m, d = ctl.state, sim.model, sim.data
         acc = np.zeros(5)
-        args = (
+        self._F, _ = pilot_step(
+            MJ_STEP,
+            m._address,
+            d._address,
+            d.warning.number,
+            self.n_substeps,
             body.array,
             hmi.array,
             self.mapping.array,
             state.array,
             sim.command.array,
-            sim.controller.array,
-            sim.controller.schedule.table,
+            ctl.array,
+            ctl.schedule.table,
             haptics.array,
             haptics.buffer,
             d.sensordata,
@@ -217,17 +218,9 @@ class TeleopEnv(gym.Env):
             acc,
             self._compensate,
             self.payload_mass,
+            self._F,
         )
-        F = tick(*args, self._F, False, True)
-        t_last, dt = d.time, m.opt.timestep
-        for i in range(self.n_substeps):
-            mujoco.mj_step(m, d)
-            t_last += dt
-            if d.time != t_last:  # MuJoCo reset a blown-up state (time 0): the episode ends below
-                break
-            F = tick(*args, F, True, i + 1 < self.n_substeps)
         F_peak, F_sq, F_abs, n_limit, n_sat = acc.tolist()
-        self._F = F
         n = self.n_substeps
         self._steps += 1
 
@@ -239,7 +232,7 @@ class TeleopEnv(gym.Env):
         if unstable:
             mujoco.mj_resetData(m, d)  # never hand NaNs to the pilot
         self._grasped, torso_down, obj_down = self._contact_events()
-        tipped = abs(self.sim.controller.state.theta_R) > FALL_PITCH
+        tipped = abs(state.theta_R) > FALL_PITCH
         self._fell = self._fell or unstable or tipped or torso_down
         self._dropped = self._dropped or obj_down
         t = self._steps * self.dt

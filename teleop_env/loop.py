@@ -1,12 +1,19 @@
 """The environment's 1 kHz loop, compiled: for every 1 ms substep, the pilot's body -> the mapping
--> the robot's controller -> (MuJoCo, stepped by the caller) -> the haptic law and channel.
+-> the robot's controller -> MuJoCo -> the haptic law and channel.
 
 Each part keeps its state in a record (``teleop_env.records``) and its law in a kernel beside its
-class; here they run in order with one call per substep, which costs about what one numba call
-costs (a few microseconds), so that the loop is no longer dominated by Python (issue 6).
+class; :func:`pilot_step` runs them and MuJoCo's own ``mj_step`` (the C function the Python
+bindings wrap, called through ctypes) for all the substeps of a pilot step in one call, so that
+the loop costs a fraction of the physics instead of more than the physics (issue 6).
 """
 
 from __future__ import annotations
+
+import ctypes
+
+import mujoco
+import mujoco._functions
+import numba
 
 from teleop_env.hmi.body import step_body
 from teleop_env.hmi.haptics import push_force
@@ -18,6 +25,15 @@ from teleop_env.mappings.velocity import velocity_locomotion
 from teleop_env.records import jit
 from teleop_env.robot.controller import control
 
+# The bindings' extension module resolves the symbol in the very libmujoco it is linked against.
+MJ_STEP = ctypes.CDLL(mujoco._functions.__file__).mj_step
+MJ_STEP.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
+MJ_STEP.restype = None
+BADQPOS, BADQVEL, BADQACC = (
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+)  # MuJoCo resets the state after these: a numerical blow-up
 F_PEAK, F_SQ, F_ABS, N_LIMIT, N_SAT = range(5)  # the sums a pilot step keeps in ``acc``
 
 
@@ -75,3 +91,42 @@ def tick(
             dcm_locomotion(m, b, s, c)
         control(controller, robot_state, command, table, sensordata, ctrl)
     return F
+
+
+@numba.njit(cache=True, nogil=True)
+def pilot_step(
+    mj_step,
+    model_ptr: int,
+    data_ptr: int,
+    warnings,
+    n: int,
+    body,
+    hmi,
+    mapping,
+    robot_state,
+    command,
+    controller,
+    table,
+    channel,
+    buffer,
+    sensordata,
+    ctrl,
+    acc,
+    compensate: bool,
+    payload_mass: float,
+    F: float,
+) -> tuple[float, int]:
+    """``n`` substeps of the loop with MuJoCo (``mj_step`` on the model and data at these
+    addresses) in between; ``warnings`` is ``data.warning.number``. Stops early when MuJoCo
+    reports a blow-up (it has then reset the state). Returns (the force the pilot feels now in
+    N, the substeps completed); the arguments after ``n`` are those of :func:`tick`."""
+    unstable = warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC]
+    F = tick(body, hmi, mapping, robot_state, command, controller, table, channel, buffer,
+             sensordata, ctrl, acc, compensate, payload_mass, F, False, True)  # fmt: skip
+    for i in range(n):
+        mj_step(model_ptr, data_ptr)
+        if warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC] != unstable:
+            return F, i
+        F = tick(body, hmi, mapping, robot_state, command, controller, table, channel, buffer,
+                 sensordata, ctrl, acc, compensate, payload_mass, F, True, i + 1 < n)  # fmt: skip
+    return F, n
