@@ -2,8 +2,7 @@
 
 For each mapping (on Carry, held in place so that episodes do not end):
 (a) raw MuJoCo stepping of the same scene model with constant controls, from the states the
-environment passed through (each held for one pilot step, so that both step the same contacts:
-left alone, the robot would fall and step differently), (b) the full environment
+environment passes through (each held for one pilot step, right after it), (b) the full environment
 (pilot body, mapping, controller, haptics, task) driven by the scripted pilot, without rendering:
 microseconds per physics step of both, their ratio, pilot steps per second, real-time factor (the
 scripted pilot's own time per step, the policy's and not the environment's, is reported apart).
@@ -38,10 +37,12 @@ def _env(mapping: str, **kwargs):
     return gym.make(f"teleop/Carry-{mapping}-v0", max_episode_steps=10**9, **kwargs)
 
 
-def _drive(env, steps: int, seed: int = 0, states: list | None = None) -> tuple[float, float]:
-    """Seconds per pilot step of ``env.step`` and of the scripted pilot's ``act`` that drives it
-    (the policy, timed apart from the environment), after a short warm-up. With ``states``, the
-    MuJoCo state and controls at the start of each step are appended to it (outside the timing)."""
+def _drive(env, steps: int, seed: int = 0, raw: bool = False) -> tuple[float, float, float]:
+    """Seconds per pilot step of ``env.step``, of the scripted pilot's ``act`` that drives it (the
+    policy, timed apart from the environment) and, with ``raw``, of as many bare ``mj_step`` calls
+    from the state the step started in with its controls held. Each raw block runs right after
+    its pilot step, so that both see the same contacts (left alone, the robot would fall and step
+    differently) and the same load of a shared machine."""
     import mujoco
 
     from agents.scripted import ScriptedPilot
@@ -50,41 +51,28 @@ def _drive(env, steps: int, seed: int = 0, states: list | None = None) -> tuple[
     obs, _ = env.reset(seed=seed, options=HOLD)
     for _ in range(10):
         obs, *_ = env.step(pilot.act(obs))
-    m, d, spec = env.unwrapped.model, env.unwrapped.data, _state_spec()
-    t_env = t_pilot = 0.0
+    u = env.unwrapped
+    m, d, n = u.model, u.data, u.n_substeps
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION  # everything mj_step reads, controls included
+    state, d_raw = np.empty(mujoco.mj_stateSize(m, spec)), mujoco.MjData(m)
+    t_env = t_pilot = t_raw = 0.0
     for _ in range(steps):
-        if states is not None:
-            state = np.empty(mujoco.mj_stateSize(m, spec))
+        if raw:
             mujoco.mj_getState(m, d, state, spec)
-            states.append(state)
         t0 = time.perf_counter()
         action = pilot.act(obs)
         t1 = time.perf_counter()
         obs, *_ = env.step(action)
-        t_env += time.perf_counter() - t1
+        t2 = time.perf_counter()
+        t_env += t2 - t1
         t_pilot += t1 - t0
-    return t_env / steps, t_pilot / steps
-
-
-def _state_spec() -> int:
-    import mujoco
-
-    return int(mujoco.mjtState.mjSTATE_INTEGRATION)  # everything mj_step reads, controls included
-
-
-def _raw_step(model, states: list, n: int) -> float:
-    """Seconds per ``mj_step`` of ``n`` steps from each of ``states`` with its controls held."""
-    import mujoco
-
-    d, spec = mujoco.MjData(model), _state_spec()
-    total = 0.0
-    for state in states:
-        mujoco.mj_setState(model, d, state, spec)
-        t = time.perf_counter()
-        for _ in range(n):
-            mujoco.mj_step(model, d)
-        total += time.perf_counter() - t
-    return total / (n * len(states))
+        if raw:
+            mujoco.mj_setState(m, d_raw, state, spec)
+            t3 = time.perf_counter()
+            for _ in range(n):
+                mujoco.mj_step(m, d_raw)
+            t_raw += time.perf_counter() - t3
+    return t_env / steps, t_pilot / steps, t_raw / steps
 
 
 def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
@@ -92,17 +80,17 @@ def bench_mapping(mapping: str, steps: int, repeats: int) -> dict:
     u = env.unwrapped
     raw, full, pilot = [], [], []
     for _ in range(repeats):
-        states: list = []
-        t_env, t_pilot = _drive(env, steps, states=states)
+        t_env, t_pilot, t_raw = _drive(env, steps, raw=True)
         full.append(t_env / u.n_substeps)
         pilot.append(t_pilot)
-        raw.append(_raw_step(u.model, states, u.n_substeps))
+        raw.append(t_raw / u.n_substeps)
     raw_us, full_us = 1e6 * statistics.median(raw), 1e6 * statistics.median(full)
+    ratio = statistics.median(f / r for f, r in zip(full, raw, strict=True))
     env.close()
     return {
         "raw_mj_step_us": raw_us,
         "env_us_per_physics_step": full_us,
-        "ratio": full_us / raw_us,
+        "ratio": ratio,
         "pilot_us_per_pilot_step": 1e6 * statistics.median(pilot),
         "pilot_steps_per_s": 1e6 / (full_us * u.n_substeps),
         "real_time_factor": u.model.opt.timestep * 1e6 / full_us,
