@@ -195,31 +195,10 @@ class TeleopEnv(gym.Env):
         hmi.trigger_right, hmi.trigger_left = bool(phys[5] > 0.5), bool(phys[6] > 0.5)
         self._update_compensation(hmi)
 
-        sim, body, haptics, ctl = self.sim, self.body, self.haptics, self.sim.controller
-        state, m, d = ctl.state, sim.model, sim.data
         acc = np.zeros(5)
-        self._F, _ = pilot_step(
-            MJ_STEP,
-            m._address,
-            d._address,
-            d.warning.number,
-            self.n_substeps,
-            body.array,
-            hmi.array,
-            self.mapping.array,
-            state.array,
-            sim.command.array,
-            ctl.array,
-            ctl.schedule.table,
-            haptics.array,
-            haptics.buffer,
-            d.sensordata,
-            d.ctrl,
-            acc,
-            self._compensate,
-            self.payload_mass,
-            self._F,
-        )
+        self._substeps(acc)
+        sim, body, state = self.sim, self.body, self.sim.controller.state
+        m, d = sim.model, sim.data
         F_peak, F_sq, F_abs, n_limit, n_sat = acc.tolist()
         n = self.n_substeps
         self._steps += 1
@@ -323,6 +302,36 @@ class TeleopEnv(gym.Env):
         if lo > hi:
             raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
         return (float(lo), float(hi))
+
+    def _substeps(self, acc: np.ndarray) -> int:
+        """The pilot step's 1 ms substeps, compiled (``teleop_env.loop``): updates ``self._F`` and
+        adds the step's haptic and limit sums to ``acc``; returns the substeps completed (fewer
+        than ``n_substeps`` after a blow-up)."""
+        sim, haptics, ctl = self.sim, self.haptics, self.sim.controller
+        m, d = sim.model, sim.data
+        self._F, done = pilot_step(
+            MJ_STEP,
+            m._address,
+            d._address,
+            d.warning.number,
+            self.n_substeps,
+            self.body.array,
+            self._hmi.array,
+            self.mapping.array,
+            ctl.state.array,
+            sim.command.array,
+            ctl.array,
+            ctl.schedule.table,
+            haptics.array,
+            haptics.buffer,
+            d.sensordata,
+            d.ctrl,
+            acc,
+            self._compensate,
+            self.payload_mass,
+            self._F,
+        )
+        return done
 
     def _warnings(self) -> tuple[int, dict[str, int]]:
         """(How many times MuJoCo has found NaN or huge positions, velocities or accelerations,

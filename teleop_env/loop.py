@@ -25,7 +25,13 @@ from teleop_env.mappings.velocity import velocity_locomotion
 from teleop_env.records import jit
 from teleop_env.robot.controller import control
 
-# The bindings' extension module resolves the symbol in the very libmujoco it is linked against.
+# The bindings' extension module resolves the symbol in the very libmujoco it is linked against;
+# the model and data go in by the bindings' ``_address`` of their C structs (mujoco is pinned to
+# 4.0.x). Called this way, a MuJoCo *error* (not a warning: an invalid model, say, or its stack
+# overflowing) ends the process with MuJoCo's message where the bindings would raise
+# ``mujoco.FatalError``. The generated models are validated and small, and the fuzzing of
+# tests/env/test_properties.py (extreme actions and parameters) never reaches one; warnings,
+# blow-ups included, are counted and handled as before.
 MJ_STEP = ctypes.CDLL(mujoco._functions.__file__).mj_step
 MJ_STEP.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
 MJ_STEP.restype = None
@@ -118,8 +124,10 @@ def pilot_step(
 ) -> tuple[float, int]:
     """``n`` substeps of the loop with MuJoCo (``mj_step`` on the model and data at these
     addresses) in between; ``warnings`` is ``data.warning.number``. Stops early when MuJoCo
-    reports a blow-up (it has then reset the state). Returns (the force the pilot feels now in
-    N, the substeps completed); the arguments after ``n`` are those of :func:`tick`."""
+    reports a blow-up (it has then reset the state, and its warning counts with it but for the
+    one that fired: so this expects those counts at 0 when called, as they are in TeleopEnv,
+    where a blow-up ends the episode). Returns (the force the pilot feels now in N, the substeps
+    completed); the arguments after ``n`` are those of :func:`tick`."""
     unstable = warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC]
     F = tick(body, hmi, mapping, robot_state, command, controller, table, channel, buffer,
              sensordata, ctrl, acc, compensate, payload_mass, F, False, True)  # fmt: skip

@@ -6,9 +6,9 @@ physics (issue 6). Each part of the loop keeps its state and constants in a :cla
 one-element numpy structured array that the kernels read and write in place through
 ``record.array``, and whose fields Python reads and writes as attributes.
 
-A subclass declares its fields as annotated class attributes with defaults, like a dataclass:
-``float``, ``int`` and ``bool`` scalars, and fixed-length ``tuple`` vectors (of ints if every
-default is an int, else of floats).
+A subclass declares its fields as annotated class attributes with defaults, like a dataclass: the
+annotation gives the type, ``float``, ``int`` or ``bool`` for scalars and ``tuple`` for a vector of
+the default's length (of ints if every default is an int, else of floats).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ jit = numba.njit(cache=True)
 # controller's): they share the leading fields, hence the offsets. Numba calls this subtyping.
 warnings.filterwarnings("ignore", "Record.*considered a subtype", NumbaExperimentalFeatureWarning)
 
-_KINDS = ("float", "int", "bool", "tuple")  # the annotations that declare a field
+_SCALARS = {"float": np.float64, "int": np.int64, "bool": np.bool_}  # with "tuple": declare a field
 
 
 class Record:
@@ -39,35 +39,36 @@ class Record:
     vector fields read as writable numpy views. Both write through.
     """
 
-    _defaults: ClassVar[dict[str, Any]] = {}
+    _fields: ClassVar[dict[str, tuple[str, Any]]] = {}  # name -> (annotation, default)
     dtype: ClassVar[np.dtype]
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        defaults = dict(cls._defaults)
+        fields = dict(cls._fields)
         for name, kind in inspect.get_annotations(cls).items():
-            if kind in _KINDS:
-                defaults[name] = cls.__dict__[name]
-                setattr(cls, name, _vector(name) if isinstance(defaults[name], tuple) else _scalar(name))
-        cls._defaults = defaults
+            kind = getattr(kind, "__name__", kind)  # a type, or its name under postponed annotations
+            if kind in _SCALARS or kind == "tuple":
+                fields[name] = (kind, cls.__dict__[name])
+                setattr(cls, name, _vector(name) if kind == "tuple" else _scalar(name))
+        cls._fields = fields
         spec = []
-        for name, value in defaults.items():
-            if isinstance(value, tuple):
-                kind = np.int64 if all(isinstance(v, int) for v in value) else np.float64
-                spec.append((name, kind, (len(value),)))
+        for name, (kind, value) in fields.items():
+            if kind == "tuple":
+                vector_kind = np.int64 if all(isinstance(v, int) for v in value) else np.float64
+                spec.append((name, vector_kind, (len(value),)))
             else:
-                spec.append((name, {bool: np.bool_, int: np.int64}.get(type(value), np.float64)))
+                spec.append((name, _SCALARS[kind]))
         cls.dtype = np.dtype(spec)
         cls._ctype = np.ctypeslib.as_ctypes_type(cls.dtype)
 
     def __init__(self, **values: Any) -> None:
-        unknown = set(values) - set(self._defaults)
+        unknown = set(values) - set(self._fields)
         if unknown:
             raise TypeError(f"{type(self).__name__} has no field(s) {sorted(unknown)}")
         self.array = np.zeros(1, self.dtype)
         self._c = self._ctype.from_buffer(self.array)
-        for name, value in {**self._defaults, **values}.items():
-            self.array[name][0] = value
+        for name, (_, default) in self._fields.items():
+            self.array[name][0] = values.get(name, default)
 
     def __getstate__(self) -> dict[str, Any]:
         return {k: v for k, v in self.__dict__.items() if k != "_c"}  # a view: rebuilt on load
@@ -75,6 +76,12 @@ class Record:
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self._c = self._ctype.from_buffer(self.array)
+
+    def __copy__(self) -> Record:
+        """A shallow copy with its own record (a copy must not write into the original's)."""
+        twin = object.__new__(type(self))
+        twin.__setstate__({**self.__getstate__(), "array": self.array.copy()})
+        return twin
 
     def fields(self) -> dict[str, Any]:
         """All fields as a dict of Python values (vectors as lists)."""

@@ -66,6 +66,8 @@ class Mapping(Record):
             gamma_H=pilot.gamma_H,
             gamma_R=robot.m_R * G,
         )
+        if self.kind not in (VELOCITY, DCM, MANUAL, HYBRID):  # what the compiled loop dispatches on
+            raise TypeError(f"{type(self).__name__} declares no kind of mapping the loop knows")
         self.robot, self.pilot, self.p = robot, pilot, params
 
     def reset(self, state: RobotState) -> None:

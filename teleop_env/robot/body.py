@@ -150,3 +150,9 @@ class BodyConstants(Record):
 def leg_of_height(body, h_R: float) -> float:
     """:meth:`BodyModel.q_of_h` on a :class:`BodyConstants` record element."""
     return (h_R - body.h_at_q0) / body.dh_dq
+
+
+@jit
+def height_of_leg(body, q_leg: float) -> float:
+    """:meth:`BodyModel.h_of_q` on a :class:`BodyConstants` record element."""
+    return body.h_at_q0 + body.dh_dq * q_leg

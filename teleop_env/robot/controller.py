@@ -15,7 +15,7 @@ import numpy as np
 
 from teleop_env.params import ControlParams, G, RobotParams
 from teleop_env.records import Record, jit
-from teleop_env.robot.body import ARM_REST, BodyConstants, leg_of_height
+from teleop_env.robot.body import ARM_REST, BodyConstants, height_of_leg, leg_of_height
 from teleop_env.robot.gains import GainSchedule, interpolate
 from teleop_env.robot.payload import PayloadSetpoint, payload_angles
 
@@ -177,7 +177,10 @@ class WholeBodyController(BodyConstants):
         self.wheel_saturated = False
 
     def compute(self, sensordata: np.ndarray, cmd: RobotCommand) -> np.ndarray:
-        """The actuator commands (``ctrl``, in the order of ``JOINTS``) for this 1 ms step."""
+        """The actuator commands (``ctrl``, in the order of ``JOINTS``) for this 1 ms step.
+
+        ``ctrl`` holds what this method computed last; the environment's compiled loop writes its
+        commands straight into MuJoCo's ``data.ctrl`` instead."""
         control(self.array, self.state.array, cmd.array, self.schedule.table, sensordata, self.ctrl)
         return self.ctrl
 
@@ -219,7 +222,7 @@ def read_sensors(k, sensordata, state) -> None:
     state.x_R_dot = k.r_w * (0.5 * (vl + vr) + theta_dot)
     state.yaw = k.r_w * (qr - ql) / k.b_w
     state.yaw_dot = k.r_w * (vr - vl) / k.b_w
-    state.h_R = k.h_at_q0 + k.dh_dq * s[pos[2]]
+    state.h_R = height_of_leg(k, s[pos[2]])
     state.h_R_dot = k.dh_dq * s[vel[2]]
     for i in range(6):
         state.arm_pos[i] = s[pos[3 + i]]

@@ -41,7 +41,7 @@ def interpolate(table, h_R: float) -> tuple[float, float, float, float, float]:
     """(k_x, k_theta, k_x_dot, k_theta_dot, k_fl) at h_R from a :attr:`GainSchedule.table`."""
     hs = table[:, 0]
     n = hs.size
-    if h_R <= hs[0]:
+    if not h_R > hs[0]:  # also NaN: the end gains, never a read outside the table
         i, w = 0, 0.0
     elif h_R >= hs[n - 1]:
         i, w = n - 2, 1.0

@@ -39,13 +39,17 @@ def test_the_compiled_loop_equals_the_parts_stepped_from_python(env_id: str) -> 
     u = env.unwrapped
     pilot = ScriptedPilot(u, seed=1)
     obs, _ = env.reset(seed=1)
+    weights = []
     for k in range(60):
         action = pilot.act(obs)
+        if u.mapping_name == "Hybrid" and k >= 12:  # switch to DCM: the blend runs at steps 13-37
+            action[u.action_names.index("trigger_right")] = 1.0
         if k % 20 == 19:  # compare a pilot step now and then, well into the episode
             twin = copy.deepcopy(u)
             obs, *_ = env.step(action)
             twin._hmi.array[:] = u._hmi.array  # the command env.step made of the action
             twin._compensate = u._compensate
+            weights.append(u.mapping.dcm_weight)
             F, felt = _python_substeps(twin)
             assert F == u._F
             assert u._log.F_peak[-1] == max(abs(f) for f in felt)  # the step's sums, kept in order
@@ -58,4 +62,18 @@ def test_the_compiled_loop_equals_the_parts_stepped_from_python(env_id: str) -> 
             assert np.array_equal(twin.sim.data.qvel, u.sim.data.qvel)
         else:
             obs, *_ = env.step(action)
+    if u.mapping_name == "Hybrid":
+        assert 0.0 < weights[0] < 1.0 and weights[1] == 1.0  # during the transfer, and after it
+    env.close()
+
+
+def test_the_loop_stops_at_a_blow_up() -> None:
+    env = gym.make("teleop/Carry-DCM-v0")
+    env.reset(seed=0)
+    u = env.unwrapped
+    assert u._substeps(np.zeros(5)) == u.n_substeps
+    u.data.qvel[:] = 1e12  # as after a numerical explosion: MuJoCo resets the state at once
+    assert u._substeps(np.zeros(5)) == 0
+    # MuJoCo reset the state and integrated that one step from it; nothing stepped it further.
+    assert u.data.time == pytest.approx(u.model.opt.timestep)
     env.close()
