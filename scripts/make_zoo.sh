@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Regenerates agents/zoo: a PPO pilot for Carry on each mapping (teleop-train with the task's
 # config, seed 0), keeping what a pilot needs (model.zip, vecnormalize.pkl, meta.json), and
-# evaluates each on 20 seeds. About 15 minutes per mapping on the 2-core development machine.
+# evaluates each on 20 seeds. About 27 minutes per mapping on the 2-core development machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-steps=${STEPS:-400000}
+steps=${STEPS:-1000000}
 for mapping in ${MAPPINGS:-Velocity DCM Manual Hybrid}; do
   name=ppo_carry_$(echo "$mapping" | tr '[:upper:]' '[:lower:]')
   tmp=$(mktemp -d)
