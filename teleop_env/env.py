@@ -309,12 +309,7 @@ class TeleopEnv(gym.Env):
         than ``n_substeps`` after a blow-up)."""
         sim, haptics, ctl = self.sim, self.haptics, self.sim.controller
         m, d = sim.model, sim.data
-        self._F, done = pilot_step(
-            MJ_STEP,
-            m._address,
-            d._address,
-            d.warning.number,
-            self.n_substeps,
+        parts = (
             self.body.array,
             self._hmi.array,
             self.mapping.array,
@@ -329,7 +324,9 @@ class TeleopEnv(gym.Env):
             acc,
             self._compensate,
             self.payload_mass,
-            self._F,
+        )
+        self._F, done = pilot_step(
+            MJ_STEP, m._address, d._address, d.warning.number, self.n_substeps, parts, self._F
         )
         return done
 

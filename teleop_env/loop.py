@@ -44,28 +44,16 @@ F_PEAK, F_SQ, F_ABS, N_LIMIT, N_SAT = range(5)  # the sums a pilot step keeps in
 
 
 @jit
-def tick(
-    body,
-    hmi,
-    mapping,
-    robot_state,
-    command,
-    controller,
-    table,
-    channel,
-    buffer,
-    sensordata,
-    ctrl,
-    acc,
-    compensate: bool,
-    payload_mass: float,
-    F: float,
-    feel: bool,
-    act: bool,
-) -> float:
+def tick(parts, F: float, feel: bool, act: bool) -> float:
     """One substep boundary: with ``feel``, the haptic force after the physics step just taken
     (added to ``acc``); with ``act``, the next step's pilot body, mapping and controller (writes
-    ``ctrl``). Takes the records' arrays; returns the force the pilot feels now (N)."""
+    ``ctrl``). ``parts`` is the tuple (the records' arrays of the pilot's body, the HMI command,
+    the mapping, the robot's state estimate, the robot command and the controller; the gain
+    table; the haptic channel's array and delay line; MuJoCo's ``sensordata`` and ``ctrl``; the
+    step's sums ``acc``; compensation on; the payload mass in kg). Returns the force the pilot
+    feels now (N)."""
+    (body, hmi, mapping, robot_state, command, controller, table, channel, buffer, sensordata,
+     ctrl, acc, compensate, payload_mass) = parts  # fmt: skip
     b, m, s, k = body[0], mapping[0], robot_state[0], controller[0]
     if feel:
         if m.kind == VELOCITY:
@@ -100,41 +88,18 @@ def tick(
 
 
 @numba.njit(cache=True, nogil=True)
-def pilot_step(
-    mj_step,
-    model_ptr: int,
-    data_ptr: int,
-    warnings,
-    n: int,
-    body,
-    hmi,
-    mapping,
-    robot_state,
-    command,
-    controller,
-    table,
-    channel,
-    buffer,
-    sensordata,
-    ctrl,
-    acc,
-    compensate: bool,
-    payload_mass: float,
-    F: float,
-) -> tuple[float, int]:
+def pilot_step(mj_step, model_ptr: int, data_ptr: int, warnings, n: int, parts, F: float) -> tuple:
     """``n`` substeps of the loop with MuJoCo (``mj_step`` on the model and data at these
-    addresses) in between; ``warnings`` is ``data.warning.number``. Stops early when MuJoCo
-    reports a blow-up (it has then reset the state, and its warning counts with it but for the
-    one that fired: so this expects those counts at 0 when called, as they are in TeleopEnv,
-    where a blow-up ends the episode). Returns (the force the pilot feels now in N, the substeps
-    completed); the arguments after ``n`` are those of :func:`tick`."""
+    addresses) in between; ``warnings`` is ``data.warning.number``, ``parts`` those of
+    :func:`tick`. Stops early when MuJoCo reports a blow-up (it has then reset the state, and its
+    warning counts with it but for the one that fired: so this expects those counts at 0 when
+    called, as they are in TeleopEnv, where a blow-up ends the episode). Returns (the force the
+    pilot feels now in N, the substeps completed)."""
     unstable = warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC]
-    F = tick(body, hmi, mapping, robot_state, command, controller, table, channel, buffer,
-             sensordata, ctrl, acc, compensate, payload_mass, F, False, True)  # fmt: skip
+    F = tick(parts, F, False, True)
     for i in range(n):
         mj_step(model_ptr, data_ptr)
         if warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC] != unstable:
             return F, i
-        F = tick(body, hmi, mapping, robot_state, command, controller, table, channel, buffer,
-                 sensordata, ctrl, acc, compensate, payload_mass, F, True, i + 1 < n)  # fmt: skip
+        F = tick(parts, F, True, i + 1 < n)
     return F, n
