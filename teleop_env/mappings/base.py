@@ -73,10 +73,6 @@ class Mapping(Record):
     def reset(self, state: RobotState) -> None:
         """Start from the robot's current state (also called for a bumpless switch)."""
 
-    def height(self, h_H: float) -> float:
-        """Eq. 4: h_R_des = h_R_nom + beta_z (h_R_nom / h_H_nom) (h_H - h_H_nom), in the robot's range."""
-        return height(self.array[0], h_H)
-
     def command(
         self,
         body: PilotBody,
@@ -95,10 +91,6 @@ class Mapping(Record):
         """The force law F_fb on the pilot (N, > 0 pushes them forward), before K_fb and saturation."""
         return self.feedback_kernel(self.array[0], body.array[0], state.array[0], ctl.array[0])
 
-    @staticmethod
-    def omega(h: float) -> float:
-        return omega(h)
-
 
 VELOCITY, DCM, MANUAL, HYBRID = range(4)  # Mapping.kind
 
@@ -111,7 +103,8 @@ def omega(h: float) -> float:
 
 @jit
 def height(m, h_H: float) -> float:
-    """Eq. 4 on a :class:`Mapping` record element."""
+    """Eq. 4: h_R_des = h_R_nom + beta_z (h_R_nom / h_H_nom) (h_H - h_H_nom), in the robot's range
+    (on a :class:`Mapping` record element)."""
     h = m.h_R_nom + m.beta_z * m.h_R_nom / m.h_H_nom * (h_H - m.h_H_nom)
     return min(max(h, m.h_R_min), m.h_R_max)
 
