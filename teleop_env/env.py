@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from teleop_env.hmi import HapticChannel, HMICommand, PilotBody
-from teleop_env.loop import BADQACC, BADQPOS, BADQVEL, MJ_STEP, pilot_step
+from teleop_env.loop import MJ_STEP, UNSTABLE_WARNINGS, pilot_step
 from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
 from teleop_env.params import (
@@ -29,7 +29,6 @@ from teleop_env.robot.sim import RobotSim
 from teleop_env.spaces import OBSERVATION_FIELDS, action_fields, box_of, table
 from teleop_env.tasks import TASKS
 
-UNSTABLE_WARNINGS = (BADQPOS, BADQVEL, BADQACC)  # MuJoCo resets the state after these: a blow-up
 WARNING_NAMES = tuple(
     mujoco.mjtWarning(k).name.removeprefix("mjWARN_") for k in range(mujoco.mjtWarning.mjNWARNING)
 )

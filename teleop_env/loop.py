@@ -35,7 +35,7 @@ from teleop_env.robot.controller import control
 MJ_STEP = ctypes.CDLL(mujoco._functions.__file__).mj_step
 MJ_STEP.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
 MJ_STEP.restype = None
-BADQPOS, BADQVEL, BADQACC = (
+UNSTABLE_WARNINGS = (
     int(mujoco.mjtWarning.mjWARN_BADQPOS),
     int(mujoco.mjtWarning.mjWARN_BADQVEL),
     int(mujoco.mjtWarning.mjWARN_BADQACC),
@@ -95,11 +95,20 @@ def pilot_step(mj_step, model_ptr: int, data_ptr: int, warnings, n: int, parts, 
     warning counts with it but for the one that fired: so this expects those counts at 0 when
     called, as they are in TeleopEnv, where a blow-up ends the episode). Returns (the force the
     pilot feels now in N, the substeps completed)."""
-    unstable = warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC]
+    unstable = _blow_ups(warnings)
     F = tick(parts, F, False, True)
     for i in range(n):
         mj_step(model_ptr, data_ptr)
-        if warnings[BADQPOS] + warnings[BADQVEL] + warnings[BADQACC] != unstable:
+        if _blow_ups(warnings) != unstable:
             return F, i
         F = tick(parts, F, True, i + 1 < n)
     return F, n
+
+
+@jit
+def _blow_ups(warnings) -> int:
+    """How many times MuJoCo has found NaN or huge positions, velocities or accelerations."""
+    total = 0
+    for k in UNSTABLE_WARNINGS:
+        total += warnings[k]
+    return total
