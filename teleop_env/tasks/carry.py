@@ -11,6 +11,7 @@ import numpy as np
 from teleop_env.tasks.base import Start, Task
 
 HOLD_POSE = (2.0, -0.8)  # rad, box about 0.3 m in front of the body
+STOP_WEIGHT = 1.0  # s: the goal is a state at rest, and a m/s of speed weighs like a metre of travel
 
 
 class Carry(Task):
@@ -49,8 +50,11 @@ class Carry(Task):
         return self.x_target - s.x_R, self.h_target - s.h_R
 
     def distance(self) -> float:
+        """To the goal state: a centimetre of height weighs like 5 of travel, and the speed counts
+        (STOP_WEIGHT), so that the progress reward pays for braking when it happens; a free-rolling
+        robot (DCM, Manual) must brake ahead of the goal, and without it a policy learns to roll."""
         dx, dh = self.target_vector()
-        return abs(dx) + 5.0 * abs(dh)  # a centimetre of height weighs like 5 of travel
+        return abs(dx) + 5.0 * abs(dh) + STOP_WEIGHT * abs(self.sim.controller.state.x_R_dot)
 
     def satisfied(self, grasped: bool) -> bool:
         dx, dh = self.target_vector()

@@ -161,3 +161,17 @@ def test_a_teacher_labels_without_noise_from_the_arms_the_body_has():
     teachers[0].label(obs)
     assert teachers[0].a1 == pytest.approx(phi_1, abs=0.6 * env.unwrapped.dt)  # one rate-limited step
     env.close()
+
+
+def test_carry_goal_is_a_state_at_rest():
+    """Carry's progress reward closes a distance that counts the speed, so braking pays."""
+    from teleop_env.tasks.carry import STOP_WEIGHT
+
+    env = gym.make("teleop/Carry-DCM-v0")
+    env.reset(seed=0)
+    u = env.unwrapped
+    state = u.sim.controller.state
+    state.x_R_dot = 0.0
+    at_rest = u.task.distance()
+    state.x_R_dot = -0.3
+    assert u.task.distance() == pytest.approx(at_rest + 0.3 * STOP_WEIGHT)
