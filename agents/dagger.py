@@ -44,10 +44,12 @@ def _rollout(path: str, env_id: str, seed: int, env_kwargs: dict[str, Any]):
     return np.array(seen, np.float32), np.array(labels, np.float32), success
 
 
-def dagger(out: Path, env_id: str, obs: np.ndarray, act: np.ndarray, *, rounds: int, episodes: int,
+def dagger(out: Path, env_id: str, obs: np.ndarray, act: np.ndarray, episode: np.ndarray, *, rounds: int,
+           episodes: int,
            workers: int, lean_range_deg: float | None, fit: dict[str, Any], meta: dict[str, Any],
            env_kwargs: dict[str, Any]) -> None:  # fmt: skip
-    """``rounds`` of DAgger on the BC pilot saved at ``out``, fitted to (obs, act); each round
+    """``rounds`` of DAgger on the BC pilot saved at ``out``, fitted to (obs, act) (``episode``: each
+    row's episode, for the network's history); each round
     overwrites it with the pilot refitted on the aggregate (``lean_range_deg``: the lean labels'
     scale, None for centre-of-pressure labels)."""
     from agents.learned import _fit_bc, _lean_labels, _save_bc
@@ -59,12 +61,13 @@ def dagger(out: Path, env_id: str, obs: np.ndarray, act: np.ndarray, *, rounds: 
         runs = list(imap(_rollout, jobs, workers=workers, desc=f"DAgger round {r}", progress=fit["progress"]))
         O = np.concatenate([o for o, _, _ in runs])
         A = np.concatenate([a for _, a, _ in runs])
+        first = int(episode.max()) + 1  # the rollouts' episodes are numbered after all so far
+        ep = np.concatenate([np.full(len(o), first + i) for i, (o, _, _) in enumerate(runs)])
         if lean_range_deg is not None:  # the teacher's lean, as for the demonstrations
-            ep = np.concatenate([np.full(len(o), i) for i, (o, _, _) in enumerate(runs)])
-            teachers = dict.fromkeys(range(len(runs)), TEACHER)
+            teachers = dict.fromkeys(ep.tolist(), TEACHER)
             A[:, 0] = _lean_labels(O, A, ep, teachers, env_id, lean_range_deg)
-        obs, act = np.concatenate([obs, O]), np.concatenate([act, A])
-        ckpt, loss = _fit_bc(obs, act, **fit, desc=f"teleop-train bc, DAgger round {r}")
+        obs, act, episode = np.concatenate([obs, O]), np.concatenate([act, A]), np.concatenate([episode, ep])
+        ckpt, loss = _fit_bc(obs, act, episode, **fit, desc=f"teleop-train bc, DAgger round {r}")
         successes = sum(ok for _, _, ok in runs)
         history.append({"round": r, "seeds": seeds, "pilot_successes": successes, "frames": len(obs)})
         _save_bc(out, ckpt, {**meta, "dagger": history}, loss)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -175,6 +176,26 @@ def _mlp(n_in: int, n_out: int, hidden: int):
 
 
 BC_LEAN_RANGE_DEG = 4.0  # the cloned lean spans +/- 4 deg: the lifts' leans, at a scale the loss sees
+BC_HISTORY = (1, 1)  # (frames, pilot steps between them) the network sees; (1, 1): the current one
+
+
+def _history_rows(n: int, frames: int, spacing: int) -> np.ndarray:
+    """Row indices (n, frames) of each of n steps' history: now, ``spacing`` steps before, ...,
+    clamped to the first step (an episode starts with a still past)."""
+    lags = spacing * np.arange(frames)
+    return np.maximum(np.arange(n)[:, None] - lags[None, :], 0)
+
+
+def stack_history(obs: np.ndarray, episode: np.ndarray, frames: int, spacing: int) -> np.ndarray:
+    """Each step's observation with those ``spacing``, 2 ``spacing``, ... steps before it in its
+    episode, side by side (rows of an episode in time order)."""
+    if frames == 1:
+        return obs
+    out = np.empty((len(obs), frames * obs.shape[1]), obs.dtype)
+    for e in np.unique(episode):
+        rows = np.flatnonzero(episode == e)
+        out[rows] = obs[rows][_history_rows(len(rows), frames, spacing)].reshape(len(rows), -1)
+    return out
 
 
 def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: dict[int, dict],
@@ -219,7 +240,7 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
 
 
 def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_range_deg: float | None):
-    """Observations, action labels and the episodes kept, from a LeRobot dataset
+    """Observations, action labels, each row's episode and the episodes kept, from a LeRobot dataset
     read through ``LeRobotDataset`` (see :func:`train_bc`)."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -242,14 +263,17 @@ def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_ra
     if lean_range_deg is not None:
         pilots = {m["episode_index"]: m.get("pilot", {}) for m in meta}
         act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id, lean_range_deg)
-    return obs, act, episodes
+    return obs, act, episode, episodes
 
 
-def _fit_bc(obs: np.ndarray, act: np.ndarray, hidden: int, lr: float, batch_size: int, epochs: int,
-            seed: int, progress: bool, desc: str = "teleop-train bc"):  # fmt: skip
-    """A fresh network fitted to (obs, act) by mean-squared error; returns its checkpoint and loss."""
+def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, lr: float,
+            batch_size: int, epochs: int, seed: int, progress: bool, history: tuple[int, int] = BC_HISTORY,
+            desc: str = "teleop-train bc"):  # fmt: skip
+    """A fresh network fitted to (obs with its ``history``, act) by mean-squared error; returns its
+    checkpoint and loss."""
     import torch
 
+    obs = stack_history(obs, episode, *history)
     mean, std = obs.mean(0), obs.std(0) + 1e-6
     torch.manual_seed(seed)
     net = _mlp(obs.shape[1], act.shape[1], hidden)
@@ -264,22 +288,27 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, hidden: int, lr: float, batch_size
             opt.zero_grad()
             loss.backward()
             opt.step()
-    return {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}, loss.item()
+    ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}
+    ckpt["history"] = list(history)
+    return ckpt, loss.item()
 
 
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
              successful: bool = True, reflex: bool = True, lean_range_deg: float = BC_LEAN_RANGE_DEG,
              dagger_rounds: int = 0, dagger_episodes: int = 8, workers: int = 1,
-             env_kwargs: dict[str, Any] | None = None, progress: bool = True,
-             command: str | None = None) -> Path:  # fmt: skip
+             history: tuple[int, int] = BC_HISTORY, env_kwargs: dict[str, Any] | None = None,
+             progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
     the demonstrator succeeded in (the sidecar's episode metrics). With ``reflex``
     the network learns the lean the demonstrator held rather than its centre of pressure, and acts
     through the postural reflex (:class:`~agents.pilot_actions.PilotActions`), as the learned Carry
     pilots do: a cloned centre of pressure, a little off, lets the pilot's own body fall. The
-    lean is learned as a fraction of +/- ``lean_range_deg`` (leans beyond are clipped).
+    lean is learned as a fraction of +/- ``lean_range_deg`` (leans beyond are clipped). The
+    network sees ``history`` = (frames, spacing): the observation and those ``spacing``, 2
+    ``spacing``, ... pilot steps before it, so that it can tell, as the demonstrator does, that the
+    robot has held still for a while.
 
     ``dagger_rounds`` > 0 then runs DAgger on ``env_id`` (:mod:`agents.dagger`): each round the
     pilot flies ``dagger_episodes`` episodes over ``workers`` processes, the scripted expert labels
@@ -292,10 +321,14 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         )
     if dagger_rounds and env_id is None:
         raise ValueError("DAgger needs env_id: the environment the pilot is to fly")
+    frames, spacing = history
+    if not (isinstance(frames, int) and isinstance(spacing, int) and frames >= 1 and spacing >= 1):
+        raise ValueError(f"history must be (frames >= 1, spacing >= 1) whole numbers, got {history!r}")
     lean_range = lean_range_deg if reflex else None
-    obs, act, episodes = _demonstrations(dataset, env_id, successful, lean_range)
-    fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress)
-    ckpt, loss = _fit_bc(obs, act, **fit)
+    obs, act, episode, episodes = _demonstrations(dataset, env_id, successful, lean_range)
+    fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress,
+               history=(frames, spacing))  # fmt: skip
+    ckpt, loss = _fit_bc(obs, act, episode, **fit)
     config = {
         "epochs": epochs,
         "hidden": hidden,
@@ -306,6 +339,7 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         "lean_range_deg": lean_range,
         "dagger_rounds": dagger_rounds,
         "dagger_episodes": dagger_episodes,
+        "history": [frames, spacing],
     }
     actions = {"reflex": True, "lean_range_deg": lean_range_deg} if reflex else None
     meta = dict(algo="BC", config=config, dataset=str(dataset), episodes=episodes, frames=len(obs),
@@ -314,8 +348,9 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     if dagger_rounds:
         from agents.dagger import dagger
 
-        dagger(out, env_id, obs, act, rounds=dagger_rounds, episodes=dagger_episodes, workers=workers,
-               lean_range_deg=lean_range, fit=fit, meta=meta, env_kwargs=env_kwargs or {})  # fmt: skip
+        dagger(out, env_id, obs, act, episode, rounds=dagger_rounds, episodes=dagger_episodes,
+               workers=workers, lean_range_deg=lean_range, fit=fit, meta=meta,
+               env_kwargs=env_kwargs or {})  # fmt: skip
     return out
 
 
@@ -342,18 +377,32 @@ class BCPilot:
         self.actions = _pilot_actions(path, meta, env)
         ckpt = torch.load(path / "bc.pt", weights_only=False)
         self.mean, self.std = ckpt["mean"], ckpt["std"]
+        self.frames, self.spacing = ckpt.get("history", (1, 1))
+        self.past: deque[np.ndarray] = deque(maxlen=(self.frames - 1) * self.spacing + 1)
         self.net = _mlp(len(self.mean), 7, ckpt["hidden"])
         self.net.load_state_dict(ckpt["state_dict"])
         self.net.eval()
 
     def reset(self, seed: int | None = None) -> None:
+        self.past.clear()
         if self.actions is not None:
             self.actions.reset()
 
-    def act(self, observation: np.ndarray) -> np.ndarray:
+    def features(self, observation: np.ndarray) -> np.ndarray:
+        """The network's input for this step (the observation and its history, as
+        :func:`stack_history` lays them out); remembers the observation."""
+        self.past.appendleft(np.asarray(observation, np.float32))
+        rows = np.minimum(self.spacing * np.arange(self.frames), len(self.past) - 1)
+        return np.concatenate([self.past[i] for i in rows])
+
+    def act_on(self, features: np.ndarray, observation: np.ndarray) -> np.ndarray:
+        """The action for the network input ``features`` of the step with ``observation``."""
         import torch
 
         with torch.no_grad():
-            x = torch.from_numpy(((np.asarray(observation, np.float32) - self.mean) / self.std)[None])
+            x = torch.from_numpy(((features - self.mean) / self.std)[None])
             action = self.net(x)[0].numpy()
         return action.astype(np.float32) if self.actions is None else self.actions(action, observation)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return self.act_on(self.features(observation), observation)

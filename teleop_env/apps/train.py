@@ -37,6 +37,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--lean-range-deg", type=float, help="BC: the cloned lean's range, +/- deg (default 4)")
     p.add_argument("--dagger-episodes", type=int, default=8, help="BC: episodes flown per DAgger round")
+    p.add_argument(
+        "--history",
+        default="1,1",
+        help="BC: FRAMES,SPACING: the network sees the observation and FRAMES-1 earlier ones, SPACING "
+        "pilot steps apart (default 1,1: the current one only)",
+    )
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -54,9 +60,14 @@ def main(argv: list[str] | None = None) -> int:
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
             lean = {} if args.lean_range_deg is None else {"lean_range_deg": args.lean_range_deg}
+            try:
+                history = tuple(int(v) for v in args.history.split(","))
+            except ValueError:
+                raise ValueError(f"--history must be FRAMES,SPACING, got {args.history!r}") from None
             out = train_bc(args.dataset, args.out, env_id=args.env, epochs=args.epochs, seed=args.seed,
                            successful=not args.all_episodes, dagger_rounds=args.dagger_rounds,
-                           dagger_episodes=args.dagger_episodes, workers=args.n_envs, env_kwargs=kwargs,
+                           dagger_episodes=args.dagger_episodes, workers=args.n_envs, history=history,
+                           env_kwargs=kwargs,
                            progress=not args.no_progress, command=command, **lean)  # fmt: skip
         else:
             out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,

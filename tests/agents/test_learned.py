@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from agents.factory import make_pilot
-from agents.learned import default_config, train_bc
+from agents.learned import BCPilot, default_config, stack_history, train_bc
 from teleop_env.apps import train
 
 
@@ -73,6 +73,29 @@ def test_dagger_aggregates_the_experts_labels_of_the_pilots_episodes(tmp_path):
     assert [r["frames"] for r in meta["dagger"]] == [meta["frames"] + 20, meta["frames"] + 40]
     assert np.isfinite(meta["final_loss"])
     _act_a_little(f"bc:{out}")
+
+
+def test_bc_history_lays_out_the_past_as_the_pilot_sees_it(tmp_path):
+    obs = np.arange(12, dtype=np.float32).reshape(6, 2)  # two episodes of three steps
+    stacked = stack_history(obs, np.array([0, 0, 0, 1, 1, 1]), frames=2, spacing=2)
+    # now, then two steps before (the first step while the episode is younger), per episode
+    assert stacked[:, 2:].tolist() == [[0, 1], [0, 1], [0, 1], [6, 7], [6, 7], [6, 7]]
+    assert stacked[2].tolist() == [4, 5, 0, 1] and stacked[:, :2].tolist() == obs.tolist()
+
+    out = train_bc("datasets/reference", tmp_path / "bc", env_id="teleop/BoxLift-DCM-v0", epochs=1,
+                   history=(3, 2), progress=False)  # fmt: skip
+    assert json.loads((out / "meta.json").read_text())["config"]["history"] == [3, 2]
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    pilot = BCPilot(out, env)
+    o, _ = env.reset(seed=0)
+    pilot.reset(0)
+    seen, flown = [], []
+    for _ in range(6):
+        seen.append(o)
+        flown.append(pilot.features(o))
+        o, *_ = env.step(pilot.act_on(flown[-1], o))
+    # In flight the network sees what it was fitted on: the episode's rows stacked the same way.
+    assert np.array_equal(np.array(flown), stack_history(np.array(seen, np.float32), np.zeros(6), 3, 2))
 
 
 def test_bad_training_requests_fail_clearly(tmp_path):
