@@ -18,12 +18,16 @@ from tqdm import tqdm
 
 def task_config(env_id: str) -> tuple[Path, dict[str, Any]]:
     """The training configuration shipped with a task (``teleop_env/tasks/configs/<task>.json``),
-    the way Isaac Lab ships a training config with each of its IDs."""
+    the way Isaac Lab ships a training config with each of its IDs, with the entries of the ID's
+    mapping under ``"by_mapping"`` laid over it (an entry holding a dict is merged key by key)."""
     import teleop_env.tasks
 
-    task = env_id.split("/", 1)[1].split("-", 1)[0]
+    task, mapping = env_id.split("/", 1)[1].split("-")[:2]
     path = Path(teleop_env.tasks.__file__).parent / "configs" / f"{task}.json"
-    return path, json.loads(path.read_text())
+    config = json.loads(path.read_text())
+    for key, value in config.pop("by_mapping", {}).get(mapping, {}).items():
+        config[key] = {**config.get(key, {}), **value} if isinstance(value, dict) else value
+    return path, config
 
 
 def default_config(env_id: str, algo: str) -> dict[str, Any]:

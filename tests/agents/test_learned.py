@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from agents.factory import make_pilot
-from agents.learned import BCPilot, default_config, stack_history, train_bc
+from agents.learned import BCPilot, default_config, pilot_actions, stack_history, train_bc
 from teleop_env.apps import train
 
 
@@ -37,6 +37,13 @@ def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
     assert meta["config"]["n_steps"] == default_config("teleop/Carry-DCM-v0", "PPO")["n_steps"]
     assert (out / "vecnormalize.pkl").exists()
     _act_a_little(f"sb3:{out}")
+
+
+def test_a_mapping_can_refine_its_tasks_config():
+    # Carry's Manual pilot leans against the felt push by itself: a lean of 0 then holds the payload.
+    assert pilot_actions("teleop/Carry-Manual-v0")["lean_into_push"]
+    assert "lean_into_push" not in pilot_actions("teleop/Carry-DCM-v0")
+    assert pilot_actions("teleop/Carry-Manual-v0")["fixed"] == pilot_actions("teleop/Carry-DCM-v0")["fixed"]
 
 
 def test_bc_smoke_run_learns_from_the_reference_dataset(tmp_path):
