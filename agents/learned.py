@@ -92,9 +92,12 @@ class _TqdmCallback(BaseCallback):
 
 def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None = None,
               n_envs: int = 2, seed: int = 0, env_kwargs: dict | None = None,
-              progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
+              progress: bool = True, command: str | None = None,
+              resume: str | Path | None = None) -> Path:  # fmt: skip
     """Train a stable-baselines3 pilot with the task's config; returns the output folder.
-    ``command`` (the command line that asked for it) goes into ``meta.json``."""
+    ``command`` (the command line that asked for it) goes into ``meta.json``. ``resume``, a pilot
+    folder of the same ID and algorithm, trains that pilot ``steps`` further, with the config, pilot
+    actions, environment arguments and observation statistics it was trained with."""
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
@@ -111,16 +114,25 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     config.pop("total_timesteps", None)
     out = Path(out)
     env_kwargs = env_kwargs or {}
-    vec_cls = SubprocVecEnv if n_envs > 1 else None
     actions_config = pilot_actions(env_id)
+    before = _resumed(resume, env_id, algo, env_kwargs) if resume else None
+    if before:
+        config, actions_config, env_kwargs = before["config"], before["pilot_actions"], before["env_kwargs"]
+    vec_cls = SubprocVecEnv if n_envs > 1 else None
     make = functools.partial(
         _make_env, env_id, env_kwargs, actions_config
     )  # worker processes register the IDs too
-    venv = VecNormalize(make_vec_env(make, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls))
+    train_env = make_vec_env(make, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls)
     eval_env = VecNormalize(
         make_vec_env(make, n_envs=1, seed=seed + 10_000), training=False, norm_reward=False
     )
-    model = getattr(sb3, algo)("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **config)
+    if before:
+        venv = VecNormalize.load(str(Path(resume) / "vecnormalize.pkl"), train_env)
+        model = getattr(sb3, algo).load(Path(resume) / "model.zip", env=venv, device="cpu")
+        model.set_random_seed(seed)
+    else:
+        venv = VecNormalize(train_env)
+        model = getattr(sb3, algo)("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **config)
     callbacks = CallbackList([
         EvalCallback(eval_env, n_eval_episodes=3, eval_freq=max(steps // (10 * n_envs), 1000),
                      best_model_save_path=str(out / "best"), log_path=str(out / "eval"), verbose=0),
@@ -128,13 +140,30 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
         _TqdmCallback(steps, disable=not progress),
     ])  # fmt: skip
     eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics
-    model.learn(total_timesteps=steps, callback=callbacks)
+    model.learn(total_timesteps=steps, callback=callbacks, reset_num_timesteps=before is None)
     model.save(out / "model")
     venv.save(str(out / "vecnormalize.pkl"))
-    _meta(out, algo=algo, config=config, total_timesteps=steps, env_id=env_id, env_kwargs=env_kwargs,
-          pilot_actions=actions_config, seed=seed, n_envs=n_envs, command=command)  # fmt: skip
+    total = steps + (before["total_timesteps"] if before else 0)
+    history = {"resumed_from": before} if before else {}
+    _meta(out, algo=algo, config=config, total_timesteps=total, env_id=env_id, env_kwargs=env_kwargs,
+          pilot_actions=actions_config, seed=seed, n_envs=n_envs, command=command, **history)  # fmt: skip
     venv.close()
     return out
+
+
+def _resumed(path: str | Path, env_id: str, algo: str, env_kwargs: dict) -> dict[str, Any]:
+    """The ``meta.json`` of a pilot to train further, checked against the request."""
+    path = Path(path)
+    if not (path / "meta.json").exists() or not (path / "model.zip").exists():
+        raise ValueError(f"{path} is not a trained stable-baselines3 pilot (no meta.json and model.zip)")
+    meta = json.loads((path / "meta.json").read_text())
+    if (meta.get("env_id"), meta.get("algo")) != (env_id, algo):
+        was = f"{meta.get('algo')} pilot of {meta.get('env_id')}"
+        raise ValueError(f"{path} is a {was}, not {algo} of {env_id}")
+    if env_kwargs and env_kwargs != meta.get("env_kwargs", {}):
+        raise ValueError(f"{path} was trained with env kwargs {meta.get('env_kwargs')}, not {env_kwargs}")
+    return {**meta, "path": str(path), "pilot_actions": meta.get("pilot_actions") or {},
+            "env_kwargs": meta.get("env_kwargs", {})}  # fmt: skip
 
 
 class SB3Pilot:

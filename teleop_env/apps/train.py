@@ -3,6 +3,7 @@
 cloning from a LeRobot dataset (``--algo BC --dataset datasets/reference``).
 
     teleop-train --env teleop/Carry-DCM-v0 --steps 200000 --out agents/zoo/ppo_carry_dcm
+    teleop-train --env teleop/Carry-DCM-v0 --steps 500000 --resume agents/zoo/ppo_carry_dcm --out out/more
     teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 --out out/bc
     teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 \
         --dagger-rounds 10 --out out/bc_dagger
@@ -43,6 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         help="BC: FRAMES,SPACING: the network sees the observation and FRAMES-1 earlier ones, SPACING "
         "pilot steps apart (default 1,1: the current one only)",
     )
+    p.add_argument("--resume", help="PPO/SAC: a pilot folder to train --steps further (same ID, algorithm)")
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -72,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
                             seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress,
-                            command=command)  # fmt: skip
+                            command=command, resume=args.resume)  # fmt: skip
     except (ValueError, TypeError, json.JSONDecodeError) as err:
         print(f"teleop-train: {err}", file=sys.stderr)
         return 2

@@ -38,6 +38,16 @@ def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
     assert (out / "vecnormalize.pkl").exists()
     _act_a_little(f"sb3:{out}")
 
+    more = tmp_path / "more"
+    args = ["--env", "teleop/Carry-DCM-v0", "--steps", "2048", "--resume", str(out), "--no-progress"]
+    assert train.main([*args, "--out", str(more)]) == 0
+    meta = json.loads((more / "meta.json").read_text())
+    assert meta["total_timesteps"] == 4096 and meta["resumed_from"]["path"] == str(out)
+    assert meta["pilot_actions"] == meta["resumed_from"]["pilot_actions"]
+    _act_a_little(f"sb3:{more}")
+    wrong = ["--env", "teleop/Carry-Manual-v0", "--resume", str(out), "--out", str(tmp_path / "x")]
+    assert train.main(wrong) == 2  # a pilot of another ID
+
 
 def test_a_mapping_can_refine_its_tasks_config():
     # Carry's Manual pilot leans against the felt push by itself: a lean of 0 then holds the payload.
