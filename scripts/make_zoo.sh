@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates agents/zoo: a PPO pilot for Carry on each mapping (teleop-train with the task's
 # config, seed 0; the mappings in TWICE, none by default, are then trained as long again with
-# --resume, seed 1),
-# keeping what a pilot needs (model.zip, vecnormalize.pkl, meta.json), and evaluates each on 20
-# seeds. About 25 minutes per million steps on the 2-core development machine.
+# --resume, seed 1), keeping what a pilot needs (model.zip, vecnormalize.pkl, meta.json), and
+# evaluates each on 20 seeds. About 25 minutes per million steps on the 2-core development machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${STEPS:-1000000}
