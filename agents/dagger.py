@@ -44,14 +44,12 @@ def _rollout(path: str, env_id: str, seed: int, env_kwargs: dict[str, Any]):
     return np.array(seen, np.float32), np.array(labels, np.float32), success
 
 
-def dagger(out: Path, env_id: str, obs: np.ndarray, act: np.ndarray, episode: np.ndarray, *, rounds: int,
-           episodes: int,
-           workers: int, lean_range_deg: float | None, fit: dict[str, Any], meta: dict[str, Any],
-           env_kwargs: dict[str, Any]) -> None:  # fmt: skip
+def dagger(out: Path, env_id: str, obs: np.ndarray, act: np.ndarray, episode: np.ndarray, *,
+           rounds: int, episodes: int, workers: int, lean_range_deg: float | None, fit: dict[str, Any],
+           meta: dict[str, Any], env_kwargs: dict[str, Any]) -> None:  # fmt: skip
     """``rounds`` of DAgger on the BC pilot saved at ``out``, fitted to (obs, act) (``episode``: each
-    row's episode, for the network's history); each round
-    overwrites it with the pilot refitted on the aggregate (``lean_range_deg``: the lean labels'
-    scale, None for centre-of-pressure labels)."""
+    row's episode, for the network's history); each round overwrites it with the pilot refitted on
+    the aggregate (``lean_range_deg``: the lean labels' scale, None for centre-of-pressure labels)."""
     from agents.learned import _fit_bc, _lean_labels, _save_bc
 
     history = []

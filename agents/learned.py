@@ -212,22 +212,17 @@ BC_LEAN_RANGE_DEG = 4.0  # the cloned lean spans +/- 4 deg: the lifts' leans, at
 BC_HISTORY = (1, 1)  # (frames, pilot steps between them) the network sees; (1, 1): the current one
 
 
-def _history_rows(n: int, frames: int, spacing: int) -> np.ndarray:
-    """Row indices (n, frames) of each of n steps' history: now, ``spacing`` steps before, ...,
-    clamped to the first step (an episode starts with a still past)."""
-    lags = spacing * np.arange(frames)
-    return np.maximum(np.arange(n)[:, None] - lags[None, :], 0)
-
-
 def stack_history(obs: np.ndarray, episode: np.ndarray, frames: int, spacing: int) -> np.ndarray:
     """Each step's observation with those ``spacing``, 2 ``spacing``, ... steps before it in its
     episode, side by side (rows of an episode in time order)."""
     if frames == 1:
         return obs
     out = np.empty((len(obs), frames * obs.shape[1]), obs.dtype)
+    lags = spacing * np.arange(frames)
     for e in np.unique(episode):
         rows = np.flatnonzero(episode == e)
-        out[rows] = obs[rows][_history_rows(len(rows), frames, spacing)].reshape(len(rows), -1)
+        past = np.maximum(np.arange(len(rows))[:, None] - lags, 0)  # an episode starts from a still past
+        out[rows] = obs[rows][past].reshape(len(rows), -1)
     return out
 
 
@@ -321,8 +316,8 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, 
             opt.zero_grad()
             loss.backward()
             opt.step()
-    ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden}
-    ckpt["history"] = list(history)
+    ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden,
+            "history": list(history)}  # fmt: skip
     return ckpt, loss.item()
 
 
@@ -411,7 +406,7 @@ class BCPilot:
         ckpt = torch.load(path / "bc.pt", weights_only=False)
         self.mean, self.std = ckpt["mean"], ckpt["std"]
         self.frames, self.spacing = ckpt.get("history", (1, 1))
-        self.past: deque[np.ndarray] = deque(maxlen=(self.frames - 1) * self.spacing + 1)
+        self.past: deque[np.ndarray] = deque(maxlen=(self.frames - 1) * self.spacing + 1)  # oldest first
         self.net = _mlp(len(self.mean), 7, ckpt["hidden"])
         self.net.load_state_dict(ckpt["state_dict"])
         self.net.eval()
@@ -424,9 +419,9 @@ class BCPilot:
     def features(self, observation: np.ndarray) -> np.ndarray:
         """The network's input for this step (the observation and its history, as
         :func:`stack_history` lays them out); remembers the observation."""
-        self.past.appendleft(np.asarray(observation, np.float32))
-        rows = np.minimum(self.spacing * np.arange(self.frames), len(self.past) - 1)
-        return np.concatenate([self.past[i] for i in rows])
+        self.past.append(np.asarray(observation, np.float32))
+        past = np.stack(self.past)
+        return stack_history(past, np.zeros(len(past)), self.frames, self.spacing)[-1]
 
     def act_on(self, features: np.ndarray, observation: np.ndarray) -> np.ndarray:
         """The action for the network input ``features`` of the step with ``observation``."""
