@@ -349,9 +349,9 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         )
     if dagger_rounds and env_id is None:
         raise ValueError("DAgger needs env_id: the environment the pilot is to fly")
-    frames, spacing = history
-    if not (isinstance(frames, int) and isinstance(spacing, int) and frames >= 1 and spacing >= 1):
+    if not (len(history) == 2 and all(isinstance(v, int) and v >= 1 for v in history)):
         raise ValueError(f"history must be (frames >= 1, spacing >= 1) whole numbers, got {history!r}")
+    frames, spacing = history
     lean_range = lean_range_deg if reflex else None
     obs, act, episode, episodes = _demonstrations(dataset, env_id, successful, lean_range)
     fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress,

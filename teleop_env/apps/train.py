@@ -40,9 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--dagger-episodes", type=int, default=8, help="BC: episodes flown per DAgger round")
     p.add_argument(
         "--history",
-        default="1,1",
         help="BC: FRAMES,SPACING: the network sees the observation and FRAMES-1 earlier ones, SPACING "
-        "pilot steps apart (default 1,1: the current one only)",
+        "pilot steps apart (default: the current one only)",
     )
     p.add_argument("--resume", help="PPO/SAC: a pilot folder to train --steps further (same ID, algorithm)")
     p.add_argument("--out", required=True, help="folder for the trained pilot")
@@ -58,19 +57,23 @@ def main(argv: list[str] | None = None) -> int:
         if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
             raise ValueError("--n-envs and --steps must be positive")
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
+        if args.resume and args.algo == "BC":
+            raise ValueError("--resume trains a PPO or SAC pilot further; BC refits from its dataset")
+        if args.history and args.algo != "BC":
+            raise ValueError(f"--history is for BC, not {args.algo}")
         if args.algo == "BC":
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
-            lean = {} if args.lean_range_deg is None else {"lean_range_deg": args.lean_range_deg}
-            try:
-                history = tuple(int(v) for v in args.history.split(","))
-            except ValueError:
-                raise ValueError(f"--history must be FRAMES,SPACING, got {args.history!r}") from None
+            extra = {} if args.lean_range_deg is None else {"lean_range_deg": args.lean_range_deg}
+            if args.history:
+                try:
+                    extra["history"] = tuple(int(v) for v in args.history.split(","))
+                except ValueError:
+                    raise ValueError(f"--history must be FRAMES,SPACING, got {args.history!r}") from None
             out = train_bc(args.dataset, args.out, env_id=args.env, epochs=args.epochs, seed=args.seed,
                            successful=not args.all_episodes, dagger_rounds=args.dagger_rounds,
-                           dagger_episodes=args.dagger_episodes, workers=args.n_envs, history=history,
-                           env_kwargs=kwargs,
-                           progress=not args.no_progress, command=command, **lean)  # fmt: skip
+                           dagger_episodes=args.dagger_episodes, workers=args.n_envs, env_kwargs=kwargs,
+                           progress=not args.no_progress, command=command, **extra)  # fmt: skip
         else:
             out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
                             seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress,

@@ -120,5 +120,10 @@ def test_bad_training_requests_fail_clearly(tmp_path):
     assert train.main(["--env", "teleop/Carry-DCM-v0", "--algo", "BC", "--out", str(tmp_path / "x")]) == 2
     bc = ["--env", "teleop/BoxLift-DCM-v0", "--algo", "BC", "--dataset", "datasets/reference"]
     assert train.main([*bc, "--dagger-rounds", "-1", "--out", str(tmp_path / "x")]) == 2
+    for bad in (["--history", "8"], ["--history", "8,x"], ["--history", "0,5"], ["--resume", str(tmp_path)]):
+        assert train.main([*bc, *bad, "--out", str(tmp_path / "x")]) == 2, bad
+    ppo = ["--env", "teleop/Carry-DCM-v0", "--out", str(tmp_path / "x")]
+    assert train.main([*ppo, "--history", "8,5"]) == 2  # a BC option
+    assert train.main([*ppo, "--resume", str(tmp_path / "nothing")]) == 2
     with pytest.raises(ValueError, match="TD3"):
         default_config("teleop/Carry-DCM-v0", "TD3")
