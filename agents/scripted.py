@@ -57,6 +57,16 @@ ARM_GAIN = 2.0  # 1/s, the pilot's hand-height loop: below 1 / (2 x its ~0.25 s 
 POSES = {"low": (2.4, 1.85), "high": (1.9, 1.45), "bar": (2.5, 1.9)}
 """Angles to the body (upper arm a1, forearm a2) the pilot starts from to reach an object on the low
 surface, on the high surface, and the barbell on its stand."""
+# A Manual pilot's lift (see :meth:`ScriptedPilot.manual_lift`):
+LEAN_SHIFT_RATE = 0.05  # rad/s at which it leans back to take a weight (~5 s for the 15 deg of 2.5 kg)
+SHIFT_SPEED_GAIN = 0.2  # rad/(m/s): meanwhile, how much more it leans back against the robot's creep
+LOAD_GAIN = 3.0  # (rad/s)/rad: forearm rate per radian of its lean that the push does not yet balance
+LOAD_SPEED_GAIN = 0.1  # rad/(m/s): a robot creeping forward says the same: it carries too much
+FOREARM_RATE = 0.1  # rad/s, at most (~3 cm/s of the hands)
+LIFT_RISE = 0.005  # m: once the object rises it is all carried, and the forearms lift it at
+LIFT_PUSH = 0.03  # rad of "unbalanced lean"
+LIFT_FORCE_TAU = 0.1  # s: holding a weight, the pilot follows its push closely (profile: 0.3 s)
+MANUAL_HAND_RATE = 0.3  # rad/s: and moves the arms of the loaded robot gently (others: 0.6)
 CLOSE_POSE = (2.6, -1.7)  # rad: a held object drawn in, about 0.29 m in front of the body
 
 PROFILES = {
@@ -107,6 +117,9 @@ class ScriptedPilot:
         self.phase = "start"
         self.t = 0.0
         self.trim = 0.0  # rad, the integral part of a DCM or Manual pilot's lean
+        self.force_tau = self.profile.force_tau  # s, the low-pass through which it feels the force
+        self.arms_from: float | None = None  # rad: the lean since which the arms turn against it
+        self.lean_goal: float | None = None  # rad: where a deliberate shift of the lean has come to
 
     # --- perception ---------------------------------------------------------------------------
     def _perceive(self, obs: np.ndarray) -> dict[str, float]:
@@ -137,7 +150,7 @@ class ScriptedPilot:
         """The normalised HMI command the plan and the reflex give, before motor noise."""
         o = self._perceive(obs)
         self.t += self.dt
-        self.F_slow = felt_force(self.F_slow, o["F_hmi"], self.dt, self.profile.force_tau)
+        self.F_slow = felt_force(self.F_slow, o["F_hmi"], self.dt, self.force_tau)
         plan = self.plan(o)
         p_H = self.balance(o, plan["theta_tgt"])
         plan.setdefault("trigger_right", 1.0 if self.mode == "DCM" and self.mapping == "Hybrid" else 0.0)
@@ -189,9 +202,24 @@ class ScriptedPilot:
             trim = self.trim + LEAN_TRIM_RATE * g * dx * self.dt
             self.trim = float(np.clip(trim, -LEAN_TRIM_MAX, LEAN_TRIM_MAX))
         theta += self.trim
-        # Never lean further back than the heels can bring the body back from.
-        back = self.p_H_min / o["h_H"] - self.F_slow / (self.m_H * G) + 0.04
-        return float(np.clip(theta, max(-0.3, back), 0.3))
+        return float(np.clip(theta, self.lean_floor(o), 0.3))
+
+    def lean_floor(self, o: dict[str, float]) -> float:
+        """Never lean further back than the heels can bring the body back from, given the push."""
+        return max(-0.3, self.p_H_min / o["h_H"] - self.F_slow / (self.m_H * G) + 0.04)
+
+    def steady_arms(self, o: dict[str, float]) -> None:
+        """Turn the arms against the lean from now on, to keep the hands still in the world while
+        the lean changes (until the phase ends; :meth:`manipulate` applies it)."""
+        if self.arms_from is None:
+            self.arms_from = o["theta_H"]
+
+    def shift_lean(self, o: dict[str, float], rate: float) -> None:
+        """Move the lean at ``rate`` rad/s, the hands steady (Manual: to hand a weight over)."""
+        self.steady_arms(o)
+        if self.lean_goal is None:
+            self.lean_goal = o["theta_H"]
+        self.lean_goal += rate * self.dt
 
     def squat_to(self, o: dict[str, float], dh_R: float) -> float:
         """Where to squat to change the robot's height by dh_R: a fraction of the way Eq. 4 says,
@@ -281,6 +309,10 @@ class ScriptedPilot:
         grip = 0.0 if ph in ("reach", "release", "back", "done") else 1.0
         level = source if ph in ("reach", "grasp", "lift", "retreat") else dest
         a2 = POSES[level if place else source][1]  # a lifted barbell keeps its grip pose
+        hand_rate = 0.6  # rad/s
+        if self.mapping == "Manual" and ph not in ("reach", "grasp"):
+            a2 = self.a2  # the forearms stay where the lift has raised them
+            hand_rate = MANUAL_HAND_RATE
         dx_move = 0.0
         dz_hands = 0.0
         if ph == "reach":
@@ -291,6 +323,10 @@ class ScriptedPilot:
             dx_move = o["hand_obj_dx"]
             self.phase_after("lift", o["grasped"] > 0.5, 0.2)
             self.lift_from, self.retreat_to = o["obj_target_dz"], o["obj_target_dx"] + RETREAT
+        elif ph == "lift" and self.mapping == "Manual":
+            rise = self.lift_from - o["obj_target_dz"]
+            a2 = self.manual_lift(o, rise)
+            self.phase_after("retreat" if place else "level", rise > 0.02, 0.3)
         elif ph == "lift":  # take the weight with the arms while the compensation ramps in
             rise = self.lift_from - o["obj_target_dz"]
             dz_hands = 0.03 - rise
@@ -327,20 +363,52 @@ class ScriptedPilot:
                 and self.dz_seen[-1] - self.dz_seen[0] < 0.002
                 and o["obj_target_dz"] > -0.05
             )
-            self.phase_after("release", abs(o["obj_target_dz"]) < 0.01 or stalled)
+            rested = abs(o["obj_target_dz"]) < 0.01 or stalled
+            self.phase_after("unload" if self.mapping == "Manual" else "release", rested)
+        elif ph == "unload":  # Manual: lean forward, hands still, until the surface has the weight
+            self.shift_lean(o, LEAN_SHIFT_RATE)
+            self.phase_after("release", self.lean_goal > 0.0 and self.F_slow < 20.0)
         elif ph == "release":
             self.phase_after("back", o["grasped"] < 0.5, 0.3)
         elif ph in ("back", "done"):
             dx_move = o["hand_obj_dx"] - 0.4
             self.phase_after("done", abs(dx_move) < 0.05)
-        phi_1, phi_2 = self.hands_to(o, dz_hands, a2)
+        theta_tgt = self.locomotion(o, dx_move)
+        phi_1, phi_2 = self.hands_to(o, dz_hands, a2, hand_rate)
+        if self.arms_from is not None:
+            turn = self.arms_from - o["theta_H"]
+            phi_1 += turn
+            if self.phase != ph:  # the phase is over: the arms stay where they have turned to
+                self.a1 += turn
+                self.a2 += turn
+                self.arms_from = self.lean_goal = None
+            elif self.lean_goal is not None:
+                # leaning back a little more while the robot creeps forward, to stop it
+                theta_tgt = max(self.lean_goal, self.lean_floor(o)) - SHIFT_SPEED_GAIN * o["x_R_dot"]
         return {
-            "theta_tgt": self.locomotion(o, dx_move),
+            "theta_tgt": theta_tgt,
             "h_H": self.height_goal(o, level),
             "phi_1": phi_1,
             "phi_2": phi_2,
             "grip": grip,
         }
+
+    def manual_lift(self, o: dict[str, float], rise: float) -> float:
+        """Manual: take an object's weight off its stand as slowly as the body can lean back
+        against it. The pilot leans back steadily, no further than the felt push holds them
+        (:meth:`lean_floor`), the hands kept still in the world, and raises the forearms only as
+        far as the push balances the lean: the robot, leaning with the pilot, stays balanced for
+        the part of the weight it carries, until it carries it all and the object rises. (Lifting
+        at once would bring ~200 N onto a pilot who, upright, resists ~120 N at the toes.)
+        Returns the forearm's angle to the body."""
+        self.force_tau = LIFT_FORCE_TAU
+        self.shift_lean(o, -LEAN_SHIFT_RATE)
+        unbalanced = -o["theta_H"] - self.F_slow / (self.m_H * G) - LOAD_SPEED_GAIN * o["x_R_dot"]
+        if rise > LIFT_RISE:
+            unbalanced = max(unbalanced, LIFT_PUSH)
+        step = float(np.clip(LOAD_GAIN * unbalanced, -FOREARM_RATE, FOREARM_RATE)) * self.dt
+        self.a2 -= step  # a smaller angle to the body raises the forearm
+        return self.a2
 
     def height_level(self, level: str) -> float:
         """The robot height for a level: the highest for the high surface, else the lowest."""

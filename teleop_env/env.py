@@ -117,6 +117,9 @@ class TeleopEnv(gym.Env):
         self._pad_geoms = (m.geom("pad_left").id, m.geom("pad_right").id)
         self._floor = m.geom("floor").id
         self._torso_geoms = {m.geom("torso").id, m.geom("head").id}
+        robot = m.body_rootid[m.body("base").id]
+        self._robot_geoms = {g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == robot}
+        self._f6 = np.zeros(6)
         self._episode_over = True
 
     # --- Gymnasium API ---------------------------------------------------------------------
@@ -148,6 +151,7 @@ class TeleopEnv(gym.Env):
         ctl = sim.controller
         sim.command.payload_in_setpoint = self.mapping.payload_in_setpoint
         ctl.alpha = 1.0 if start.hold else 0.0
+        ctl.carried = mass if start.hold else 0.0
         ctl.compute(sim.data.sensordata, sim.command)  # a state estimate before the first step
         # The pilot starts synchronised with the robot: their lean is the robot's pitch minus the
         # setpoint the robot tracks; their squat and arms are the robot's height and arms.
@@ -210,6 +214,7 @@ class TeleopEnv(gym.Env):
         if unstable:
             mujoco.mj_resetData(m, d)  # never hand NaNs to the pilot
         self._grasped, torso_down, obj_down = self._contact_events()
+        self._measure_carried()
         tipped = abs(state.theta_R) > FALL_PITCH
         self._fell = self._fell or unstable or tipped or torso_down
         self._dropped = self._dropped or obj_down
@@ -370,6 +375,31 @@ class TeleopEnv(gym.Env):
                     torso_down = torso_down or b in torso
                     obj_down = obj_down or b in obj
         return self.body.grip >= 0.5 and len(pads) == 2, torso_down, obj_down
+
+    def _measure_carried(self) -> None:
+        """Update the controller's ``carried`` (kg): the weight on the hands, low-passed, measured
+        once per pilot step (for the Manual mapping's haptics and legs)."""
+        ctl = self.sim.controller
+        ctl.carried += min(1.0, self.dt / self.sim.control.load_tau) * (self._carried_load() / G - ctl.carried)
+
+    def _carried_load(self) -> float:
+        """The upward force the robot exerts on the object now, N: MuJoCo's contact forces between
+        the robot's geoms and the object's (the force on geom2 of a contact is +frame^T f), as a
+        wrist force sensor would measure it."""
+        m, d, obj, robot = self.sim.model, self.sim.data, self._obj_geoms, self._robot_geoms
+        f6 = self._f6
+        total = 0.0
+        for i, (g1, g2) in enumerate(d.contact.geom.tolist()):
+            if g2 in obj and g1 in robot:
+                sign = 1.0
+            elif g1 in obj and g2 in robot:
+                sign = -1.0
+            else:
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            frame = d.contact.frame[i]
+            total += sign * (frame[2] * f6[0] + frame[5] * f6[1] + frame[8] * f6[2])
+        return total
 
     def _update_compensation(self, hmi: HMICommand) -> None:
         """Left trigger, or (auto_trigger) latched on at a grasp and off when the grip opens."""

@@ -222,6 +222,13 @@ class ControlParams(Validated):
     mass_error: float = param(
         0.0, "-", "P: the a-priori mass is known within 10 %; relative error", lo=-0.5, hi=0.5
     )
+    load_tau: float = param(
+        0.2,
+        "s",
+        "S: low-pass of the weight the hands measurably carry (Manual haptics and legs); the pad "
+        "contact forces jitter by several N at 50 Hz",
+        lo=1e-3,
+    )
 
     def validate(self) -> None:
         if len(self.gain_grid) < 5 or list(self.gain_grid) != sorted(set(self.gain_grid)):

@@ -126,6 +126,7 @@ class WholeBodyController(BodyConstants):
     theta_eq: float = 0.0  # rad, the equilibrium of Eqs. 7-10, tracked or not
     theta_eq_dot: float = 0.0
     payload_estimate: float = 0.0  # kg, the a-priori mass with its error
+    carried: float = 0.0  # kg, the weight the hands measurably carry (the environment sets it)
     u: float = 0.0  # N, total wheel force
     wheel_saturated: bool = False
 
@@ -173,6 +174,7 @@ class WholeBodyController(BodyConstants):
         self.theta_star = self.theta_star_dot = 0.0
         self.theta_eq = self.theta_eq_dot = 0.0
         self.payload_estimate = 0.0
+        self.carried = 0.0
         self.u = 0.0
         self.wheel_saturated = False
 
@@ -275,9 +277,12 @@ def control(controller, robot_state, command, table, sensordata, ctrl) -> None:
     q_leg = leg_of_height(k, s.h_R)
     q_dot = s.h_R_dot / k.dh_dq
     # What the legs and arms carry: the known mass, ramped in with the compensation, so that
-    # closing the hands on an object still resting on its stand does not fling the arms up.
-    held = k.alpha * m_est if cmd.grip > 0.5 else 0.0
-    m_up = k.m_on_legs + held
+    # closing the hands on an object still resting on its stand does not fling the arms up. In
+    # Manual (no payload in the setpoint) the robot uses no a-priori mass: the arms carry the
+    # weight only as far as the pilot raises them (so it comes on as gradually as the pilot
+    # lifts), the legs the weight the hands measurably carry.
+    held = k.alpha * m_est if cmd.grip > 0.5 and cmd.payload_in_setpoint else 0.0
+    m_up = k.m_on_legs + (held if cmd.payload_in_setpoint else k.carried)
     q_ref_dot = h_step / dt / k.dh_dq
     F_dyn = k.leg_kp * (leg_of_height(k, k.h_ref) - q_leg) + k.leg_kd * (q_ref_dot - q_dot)
     F_leg = m_up * G * math.cos(s.theta_R) + F_dyn

@@ -74,7 +74,7 @@ def payload_angles(
     f1d = -(mu * h1 * c1 * phi_1_dot + mf * (L1 * c1 * phi_1_dot + h2 * c12 * w12))
     f2d = (mt + mu + mf) * q_dot - mu * h1 * s1 * phi_1_dot - mf * (L1 * s1 * phi_1_dot + h2 * s12 * w12)
     own, own_dot = _angle(f1, f2, f1d, f2d)
-    x_ee, z_ee = L1 * s1 + L2 * s12, zs + L1 * c1 + L2 * c12
+    x_ee, z_ee = hands_in_body(r, h_R, phi_1, phi_2)
     xd_ee = L1 * c1 * phi_1_dot + L2 * c12 * w12
     zd_ee = q_dot - L1 * s1 * phi_1_dot - L2 * s12 * w12
     f1 -= m_obj * x_ee
@@ -83,6 +83,18 @@ def payload_angles(
     f2d += m_obj_dot * z_ee + m_obj * zd_ee
     theta, theta_dot = _angle(f1, f2, f1d, f2d)
     return theta, theta_dot, own, own_dot
+
+
+@jit
+def hands_in_body(r, h_R: float, phi_1: float, phi_2: float) -> tuple[float, float]:
+    """(x_ee, z_ee): the hands from the wheel axle in the body frame (Eq. 8 at theta = 0), m, on a
+    :class:`BodyConstants` record; pitched by theta they are x_ee cos(theta) + z_ee sin(theta)
+    ahead of the axle."""
+    zs = leg_of_height(r, h_R) + r.shoulder_offset
+    return (
+        r.L_1 * math.sin(phi_1) + r.L_2 * math.sin(phi_1 + phi_2),
+        zs + r.L_1 * math.cos(phi_1) + r.L_2 * math.cos(phi_1 + phi_2),
+    )
 
 
 @jit

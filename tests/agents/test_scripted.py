@@ -89,6 +89,23 @@ def test_manual_hold_pushes_the_pilot_with_about_200_N_and_dcm_does_not():
     assert max(abs(i["theta_H"]) for i in dcm) < math.radians(3)
 
 
+def test_manual_push_comes_with_the_weight_the_hands_carry():
+    env = gym.make("teleop/BarbellLift-Manual-v0")
+    pilot = ScriptedPilot(env, seed=0)
+    obs, _ = env.reset(seed=0)
+    on_stand, info = [], {}
+    while not info.get("is_success"):
+        obs, _, term, trunc, info = env.step(pilot.act(obs))
+        assert not (term or trunc) or info["is_success"], f"the lift failed in phase {pilot.phase}"
+        if pilot.phase == "grasp" and info["grasped"]:
+            on_stand.append(abs(info["F_hmi"]))
+    # Closing the hands on the barbell on its stand hardly pushes; holding it up, the pilot leans
+    # back against the full push.
+    assert on_stand and max(on_stand) < 30.0
+    assert info["F_hmi"] > 120.0
+    assert info["theta_H"] < math.radians(-8)
+
+
 def _steady_lean(env_id: str, theta_target: float, seconds: float, switch_at: float | None = None):
     """A pilot that holds a lean with a (non-delayed) centre-of-pressure reflex; it presses the
     right trigger from ``switch_at`` seconds on. Each info also gets the robot's ``theta_ref``."""

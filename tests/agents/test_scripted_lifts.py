@@ -1,7 +1,7 @@
 """The scripted expert lifts: 10 seeds per ID, over two worker processes. The bar is issue 3's
 9 of 10; BoxLift-DCM is held at its measured 8 of 10 (the box, set down as the free-rolling
-robot recoils from the release, topples in the others) and the Manual lifts, which the scripted
-pilot does not master yet, are not run (see the README)."""
+robot recoils from the release, topples in the others) and BoxLift-Manual, which the scripted
+pilot does not master yet, is not run (see the README)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ BAR = {
     "teleop/BarbellLift-Velocity-v0": 9,
     "teleop/BarbellLift-DCM-v0": 9,
     "teleop/BarbellLift-Hybrid-v0": 9,
+    "teleop/BarbellLift-Manual-v0": 9,
 }
 
 

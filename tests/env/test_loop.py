@@ -51,6 +51,7 @@ def test_the_compiled_loop_equals_the_parts_stepped_from_python(env_id: str) -> 
             twin._compensate = u._compensate
             weights.append(u.mapping.dcm_weight)
             F, felt = _python_substeps(twin)
+            twin._measure_carried()  # once per pilot step, after the loop, as env.step does
             assert F == u._F
             assert u._log.F_peak[-1] == max(abs(f) for f in felt)  # the step's sums, kept in order
             assert u._log.F_sq[-1] == pytest.approx(sum(f * f for f in felt) / len(felt), rel=1e-12)
