@@ -380,7 +380,8 @@ class TeleopEnv(gym.Env):
         """Update the controller's ``carried`` (kg): the weight on the hands, low-passed, measured
         once per pilot step (for the Manual mapping's haptics and legs)."""
         ctl = self.sim.controller
-        ctl.carried += min(1.0, self.dt / self.sim.control.load_tau) * (self._carried_load() / G - ctl.carried)
+        gain = min(1.0, self.dt / self.sim.control.load_tau)
+        ctl.carried += gain * (self._carried_load() / G - ctl.carried)
 
     def _carried_load(self) -> float:
         """The upward force the robot exerts on the object now, N: MuJoCo's contact forces between
