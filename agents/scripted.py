@@ -58,14 +58,14 @@ POSES = {"low": (2.4, 1.85), "high": (1.9, 1.45), "bar": (2.5, 1.9)}
 """Angles to the body (upper arm a1, forearm a2) the pilot starts from to reach an object on the low
 surface, on the high surface, and the barbell on its stand."""
 # A Manual pilot's lift (see :meth:`ScriptedPilot.manual_lift`):
-LEAN_SHIFT_RATE = 0.05  # rad/s at which it leans back to take a weight (~5 s for the 15 deg of 2.5 kg)
+LEAN_SHIFT_RATE = 0.05  # rad/s, at most, at which it leans back to take a weight
 SHIFT_SPEED_GAIN = 0.2  # rad/(m/s): meanwhile, how much more it leans back against the robot's creep
 LOAD_GAIN = 3.0  # (rad/s)/rad: forearm rate per radian of its lean that the push does not yet balance
 LOAD_SPEED_GAIN = 0.1  # rad/(m/s): a robot creeping forward says the same: it carries too much
 FOREARM_RATE = 0.1  # rad/s, at most (~3 cm/s of the hands)
 LIFT_RISE = 0.005  # m: once the object rises it is all carried, and the forearms lift it at
 LIFT_PUSH = 0.03  # rad of "unbalanced lean"
-LIFT_FORCE_TAU = 0.1  # s: holding a weight, the pilot follows its push closely (profile: 0.3 s)
+LIFT_FORCE_SHARE = 1 / 3  # of its force low-pass: lifting, the pilot follows the push closely
 MANUAL_HAND_RATE = 0.3  # rad/s: and moves the arms of the loaded robot gently (others: 0.6)
 CLOSE_POSE = (2.6, -1.7)  # rad: a held object drawn in, about 0.29 m in front of the body
 
@@ -143,6 +143,8 @@ class ScriptedPilot:
         the ones it would have commanded."""
         if self.phase != "start":
             phi_1 = float(obs[self.obs_index["phi_1_H"]])
+            if self.arms_from is not None:  # the body's shoulder holds the turn against the lean
+                phi_1 -= self.arms_from - float(obs[self.obs_index["theta_H"]])
             self.a1, self.a2 = phi_1, phi_1 + float(obs[self.obs_index["phi_2_H"]])
         return np.clip(self._command(obs), -1.0, 1.0).astype(np.float32)
 
@@ -208,17 +210,12 @@ class ScriptedPilot:
         """Never lean further back than the heels can bring the body back from, given the push."""
         return max(-0.3, self.p_H_min / o["h_H"] - self.F_slow / (self.m_H * G) + 0.04)
 
-    def steady_arms(self, o: dict[str, float]) -> None:
-        """Turn the arms against the lean from now on, to keep the hands still in the world while
-        the lean changes (until the phase ends; :meth:`manipulate` applies it)."""
-        if self.arms_from is None:
-            self.arms_from = o["theta_H"]
-
     def shift_lean(self, o: dict[str, float], rate: float) -> None:
-        """Move the lean at ``rate`` rad/s, the hands steady (Manual: to hand a weight over)."""
-        self.steady_arms(o)
-        if self.lean_goal is None:
-            self.lean_goal = o["theta_H"]
+        """Move the lean at ``rate`` rad/s, no further back than the push holds (:meth:`lean_floor`),
+        the arms turning against it to keep the hands still in the world (until the phase ends;
+        :meth:`manipulate` applies both)."""
+        if self.arms_from is None:
+            self.arms_from = self.lean_goal = o["theta_H"]
         self.lean_goal += rate * self.dt
 
     def squat_to(self, o: dict[str, float], dh_R: float) -> float:
@@ -363,11 +360,7 @@ class ScriptedPilot:
                 and self.dz_seen[-1] - self.dz_seen[0] < 0.002
                 and o["obj_target_dz"] > -0.05
             )
-            rested = abs(o["obj_target_dz"]) < 0.01 or stalled
-            self.phase_after("unload" if self.mapping == "Manual" else "release", rested)
-        elif ph == "unload":  # Manual: lean forward, hands still, until the surface has the weight
-            self.shift_lean(o, LEAN_SHIFT_RATE)
-            self.phase_after("release", self.lean_goal > 0.0 and self.F_slow < 20.0)
+            self.phase_after("release", abs(o["obj_target_dz"]) < 0.01 or stalled)
         elif ph == "release":
             self.phase_after("back", o["grasped"] < 0.5, 0.3)
         elif ph in ("back", "done"):
@@ -382,6 +375,7 @@ class ScriptedPilot:
                 self.a1 += turn
                 self.a2 += turn
                 self.arms_from = self.lean_goal = None
+                self.force_tau = self.profile.force_tau
             elif self.lean_goal is not None:
                 # leaning back a little more while the robot creeps forward, to stop it
                 theta_tgt = max(self.lean_goal, self.lean_floor(o)) - SHIFT_SPEED_GAIN * o["x_R_dot"]
@@ -398,10 +392,12 @@ class ScriptedPilot:
         against it. The pilot leans back steadily, no further than the felt push holds them
         (:meth:`lean_floor`), the hands kept still in the world, and raises the forearms only as
         far as the push balances the lean: the robot, leaning with the pilot, stays balanced for
-        the part of the weight it carries, until it carries it all and the object rises. (Lifting
-        at once would bring ~200 N onto a pilot who, upright, resists ~120 N at the toes.)
-        Returns the forearm's angle to the body."""
-        self.force_tau = LIFT_FORCE_TAU
+        the part of the weight it carries, until it carries it all and the object rises. The lean
+        leads the push by the margin :meth:`lean_floor` leaves (0.01 rad), and that lead is what
+        raises the forearms; LEAN_SHIFT_RATE only caps the pace. (Lifting at once would bring
+        ~200 N onto a pilot who, upright, resists ~120 N at the toes.) Returns the forearm's angle
+        to the body."""
+        self.force_tau = LIFT_FORCE_SHARE * self.profile.force_tau
         self.shift_lean(o, -LEAN_SHIFT_RATE)
         unbalanced = -o["theta_H"] - self.F_slow / (self.m_H * G) - LOAD_SPEED_GAIN * o["x_R_dot"]
         if rise > LIFT_RISE:

@@ -378,15 +378,18 @@ class TeleopEnv(gym.Env):
 
     def _measure_carried(self) -> None:
         """Update the controller's ``carried`` (kg): the weight on the hands, low-passed, measured
-        once per pilot step (for the Manual mapping's haptics and legs)."""
+        once per pilot step, for the mappings that leave the payload to the pilot (Manual's
+        haptics and legs; the others never read it)."""
+        if self.mapping.payload_in_setpoint:
+            return
         ctl = self.sim.controller
         gain = min(1.0, self.dt / self.sim.control.load_tau)
         ctl.carried += gain * (self._carried_load() / G - ctl.carried)
 
     def _carried_load(self) -> float:
         """The upward force the robot exerts on the object now, N: MuJoCo's contact forces between
-        the robot's geoms and the object's (the force on geom2 of a contact is +frame^T f), as a
-        wrist force sensor would measure it."""
+        the robot's geoms and the object's (the force on geom2 of a contact is +frame^T f), as force
+        sensing at the hands would give it (every robot-object contact counts)."""
         m, d, obj, robot = self.sim.model, self.sim.data, self._obj_geoms, self._robot_geoms
         f6 = self._f6
         total = 0.0

@@ -220,7 +220,11 @@ class ControlParams(Validated):
         lo=1e-3,
     )
     mass_error: float = param(
-        0.0, "-", "P: the a-priori mass is known within 10 %; relative error", lo=-0.5, hi=0.5
+        0.0,
+        "-",
+        "P: the a-priori mass is known within 10 %; relative error (Manual uses no a-priori mass)",
+        lo=-0.5,
+        hi=0.5,
     )
     load_tau: float = param(
         0.2,

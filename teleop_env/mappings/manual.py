@@ -6,8 +6,9 @@ the payload, whose moment the pilot feels as an equivalent force and must lean b
     F_fb = F_fb^DCM(theta* = 0) + (gamma_H / gamma_R) M_ext^y / h_R,   M_ext^y = m_c g x_ee
 
 with x_ee of Eq. 8 at the upright linearisation point (theta = 0), switched on with the
-compensation trigger. m_c is the weight the hands measurably carry (wrist force sensing, the
-environment's ``carried``), not the a-priori mass: the push comes as the robot takes the weight
+compensation trigger. Deviation from model.md §4.3 and the paper (which estimate M_ext^y from the
+known mass): m_c is the weight the hands measurably carry (the robot-object contact forces, the
+controller's ``carried``), not the a-priori mass: the push comes as the robot takes the weight
 off its stand, not when the hands close on it, so that a pilot can lift by leaning back as the
 load comes on (with the a-priori mass, 200 N would push them while the robot still carries
 nothing). 2.5 kg held 0.45 m out gives about 200 N, the force the paper's pilots resisted.
