@@ -59,8 +59,16 @@ def main(argv: list[str] | None = None) -> int:
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
         if args.resume and args.algo == "BC":
             raise ValueError("--resume trains a PPO or SAC pilot further; BC refits from its dataset")
-        if args.history and args.algo != "BC":
-            raise ValueError(f"--history is for BC, not {args.algo}")
+        if args.algo != "BC":  # a BC option given to PPO/SAC would otherwise be ignored
+            given = {
+                "--dataset": args.dataset is not None,
+                "--lean-range-deg": args.lean_range_deg is not None,
+                "--history": bool(args.history),
+                "--dagger-rounds": args.dagger_rounds != 0,
+                "--all-episodes": args.all_episodes,
+            }
+            for option in (name for name, is_set in given.items() if is_set):
+                raise ValueError(f"{option} is for BC, not {args.algo}")
         if args.algo == "BC":
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")

@@ -123,7 +123,8 @@ def test_bad_training_requests_fail_clearly(tmp_path):
     for bad in (["--history", "8"], ["--history", "8,x"], ["--history", "0,5"], ["--resume", str(tmp_path)]):
         assert train.main([*bc, *bad, "--out", str(tmp_path / "x")]) == 2, bad
     ppo = ["--env", "teleop/Carry-DCM-v0", "--out", str(tmp_path / "x")]
-    assert train.main([*ppo, "--history", "8,5"]) == 2  # a BC option
+    for bc_option in (["--history", "8,5"], ["--lean-range-deg", "20"], ["--dagger-rounds", "2"]):
+        assert train.main([*ppo, *bc_option]) == 2, bc_option  # not silently ignored
     assert train.main([*ppo, "--resume", str(tmp_path / "nothing")]) == 2
     with pytest.raises(ValueError, match="TD3"):
         default_config("teleop/Carry-DCM-v0", "TD3")
