@@ -67,8 +67,9 @@ def main(argv: list[str] | None = None) -> int:
                 "--dagger-rounds": args.dagger_rounds != 0,
                 "--all-episodes": args.all_episodes,
             }
-            for option in (name for name, is_set in given.items() if is_set):
-                raise ValueError(f"{option} is for BC, not {args.algo}")
+            bc_only = [name for name, is_set in given.items() if is_set]
+            if bc_only:
+                raise ValueError(f"{', '.join(bc_only)} is for BC, not {args.algo}")
         if args.algo == "BC":
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
