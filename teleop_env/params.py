@@ -93,6 +93,12 @@ class RobotParams(Validated):
     )
     I_b: float = param(0.25, "kg m^2", "L: body pitch inertia about its CoM at nominal height", lo=1e-4)
     tau_wheel: float = param(7.0, "N m", "L: wheel torque limit", lo=1e-3)
+    omega_wheel_max: float = param(
+        50.0,
+        "rad/s",
+        "S: no-load wheel speed (3 m/s, twice v_max): the driving torque falls linearly to 0 there",
+        lo=1e-3,
+    )
     tau_leg: float = param(17.0, "N m", "L: hip/knee torque limit", lo=1e-3)
     leg_link: float = param(0.15, "m", "L: thigh and shin length", lo=1e-3)
     tau_shoulder: float = param(12.0, "N m", "S: holds 1.25 kg per hand at full reach, twice over", lo=1e-3)

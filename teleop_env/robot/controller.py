@@ -89,6 +89,7 @@ class WholeBodyController(BodyConstants):
     r_w: float = 0.06
     b_w: float = 0.2
     tau_wheel: float = 0.0
+    omega_wheel_max: float = 1.0
     F_leg_max: float = 0.0
     tau_shoulder: float = 0.0
     tau_roll: float = 0.0
@@ -144,6 +145,7 @@ class WholeBodyController(BodyConstants):
             r_w=robot.r_w,
             b_w=robot.b_w,
             tau_wheel=robot.tau_wheel,
+            omega_wheel_max=robot.omega_wheel_max,
             F_leg_max=robot.leg_force_limit,
             tau_shoulder=robot.tau_shoulder,
             tau_roll=robot.tau_roll,
@@ -300,11 +302,18 @@ def control(controller, robot_state, command, table, sensordata, ctrl) -> None:
     yaw_err = (cmd.yaw_des - s.yaw + math.pi) % (2 * math.pi) - math.pi
     tau_yaw = k.yaw_kp * yaw_err - k.yaw_kd * s.yaw_dot
     tau = 0.5 * k.r_w * u
-    lim = k.tau_wheel
     tl, tr = tau - 0.5 * tau_yaw, tau + 0.5 * tau_yaw
-    k.wheel_saturated = abs(tl) >= lim or abs(tr) >= lim
-    ctrl[0] = min(max(tl, -lim), lim)
-    ctrl[1] = min(max(tr, -lim), lim)
+    # A DC motor's torque-speed line: the torque that drives the wheel on falls linearly from
+    # tau_wheel at rest to 0 at the no-load speed; braking keeps the full (current) limit. So a
+    # robot that leans off balance cannot roll on at any speed: past its reserve it falls.
+    spin = (s.x_R_dot / k.r_w) / k.omega_wheel_max  # both wheels; yaw rates here are small
+    ahead = k.tau_wheel * min(max(1.0 - spin, 0.0), 1.0)
+    behind = k.tau_wheel * min(max(1.0 + spin, 0.0), 1.0)
+    hi = ahead if spin > 0.0 else k.tau_wheel
+    lo = -behind if spin < 0.0 else -k.tau_wheel
+    k.wheel_saturated = not (lo < tl < hi and lo < tr < hi)
+    ctrl[0] = min(max(tl, lo), hi)
+    ctrl[1] = min(max(tr, lo), hi)
     ctrl[2] = min(max(F_leg, -k.F_leg_max), k.F_leg_max)
 
     # Arms: joint PD with gravity compensation of the links and half the held object each.

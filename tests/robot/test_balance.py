@@ -71,3 +71,21 @@ def test_bad_height_raises(sim):
         sim.reset(h_R=0.9)
     with pytest.raises(ValueError, match="h_R"):
         sim.reset(h_R=float("nan"))
+
+
+def test_an_unbalanced_lean_ends_in_a_fall_not_in_a_runaway(sim):
+    """Held 10 deg behind balance with the position gains released, the robot accelerates
+    backwards; the motors' torque-speed line caps its speed below the no-load speed, where it can
+    no longer hold the lean and falls (without the cap it would roll on faster and faster)."""
+    sim.reset(h_R=0.40)
+    run(sim, 0.5)
+    sim.command.position_gain = 0.0
+    sim.command.theta_ref = math.radians(-10.0)
+    v_top = 0.0
+    for _ in range(round(6.0 / sim.model.opt.timestep)):
+        sim.step()
+        v_top = max(v_top, abs(sim.controller.state.x_R_dot))
+        if abs(sim.true_pitch()) > math.radians(45.0):
+            break
+    assert abs(sim.true_pitch()) > math.radians(45.0)
+    assert 1.0 < v_top < sim.robot.omega_wheel_max * sim.robot.r_w
