@@ -307,10 +307,8 @@ def control(controller, robot_state, command, table, sensordata, ctrl) -> None:
     # tau_wheel at rest to 0 at the no-load speed; braking keeps the full (current) limit. So a
     # robot that leans off balance cannot roll on at any speed: past its reserve it falls.
     spin = (s.x_R_dot / k.r_w) / k.omega_wheel_max  # both wheels; yaw rates here are small
-    ahead = k.tau_wheel * min(max(1.0 - spin, 0.0), 1.0)
-    behind = k.tau_wheel * min(max(1.0 + spin, 0.0), 1.0)
-    hi = ahead if spin > 0.0 else k.tau_wheel
-    lo = -behind if spin < 0.0 else -k.tau_wheel
+    hi = k.tau_wheel * min(max(1.0 - spin, 0.0), 1.0)
+    lo = -k.tau_wheel * min(max(1.0 + spin, 0.0), 1.0)
     k.wheel_saturated = not (lo < tl < hi and lo < tr < hi)
     ctrl[0] = min(max(tl, lo), hi)
     ctrl[1] = min(max(tr, lo), hi)
