@@ -210,6 +210,20 @@ def _mlp(n_in: int, n_out: int, hidden: int):
 
 BC_LEAN_RANGE_DEG = 4.0  # the cloned lean spans +/- 4 deg: the lifts' leans, at a scale the loss sees
 BC_HISTORY = (1, 1)  # (frames, pilot steps between them) the network sees; (1, 1): the current one
+BC_CHUNK = 1  # pilot steps of actions the network plans at once (ACT's action chunk); 1: this step's
+
+
+def action_chunks(act: np.ndarray, episode: np.ndarray, chunk: int) -> np.ndarray:
+    """Each step's action and the ``chunk`` - 1 that follow it in its episode, side by side (the
+    episode's last action repeats past its end: the demonstrator holds still)."""
+    if chunk == 1:
+        return act
+    out = np.empty((len(act), chunk * act.shape[1]), act.dtype)
+    for e in np.unique(episode):
+        rows = np.flatnonzero(episode == e)
+        ahead = np.minimum(np.arange(len(rows))[:, None] + np.arange(chunk), len(rows) - 1)
+        out[rows] = act[rows][ahead].reshape(len(rows), -1)
+    return out
 
 
 def stack_history(obs: np.ndarray, episode: np.ndarray, frames: int, spacing: int) -> np.ndarray:
@@ -296,12 +310,13 @@ def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_ra
 
 def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, lr: float,
             batch_size: int, epochs: int, seed: int, progress: bool, history: tuple[int, int] = BC_HISTORY,
-            desc: str = "teleop-train bc"):  # fmt: skip
-    """A fresh network fitted to (obs with its ``history``, act) by mean-squared error; returns its
-    checkpoint and loss."""
+            chunk: int = BC_CHUNK, desc: str = "teleop-train bc"):  # fmt: skip
+    """A fresh network fitted to (obs with its ``history``, the next ``chunk`` actions) by
+    mean-squared error; returns its checkpoint and loss."""
     import torch
 
     obs = stack_history(obs, episode, *history)
+    act = action_chunks(act, episode, chunk)
     mean, std = obs.mean(0), obs.std(0) + 1e-6
     torch.manual_seed(seed)
     net = _mlp(obs.shape[1], act.shape[1], hidden)
@@ -317,7 +332,7 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, 
             loss.backward()
             opt.step()
     ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden,
-            "history": list(history)}  # fmt: skip
+            "history": list(history), "chunk": chunk}  # fmt: skip
     return ckpt, loss.item()
 
 
@@ -325,8 +340,9 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
              hidden: int = 256, lr: float = 1e-3, batch_size: int = 256, seed: int = 0,
              successful: bool = True, reflex: bool = True, lean_range_deg: float = BC_LEAN_RANGE_DEG,
              dagger_rounds: int = 0, dagger_episodes: int = 8, workers: int = 1,
-             history: tuple[int, int] = BC_HISTORY, env_kwargs: dict[str, Any] | None = None,
-             progress: bool = True, command: str | None = None) -> Path:  # fmt: skip
+             history: tuple[int, int] = BC_HISTORY, chunk: int = BC_CHUNK,
+             env_kwargs: dict[str, Any] | None = None, progress: bool = True,
+             command: str | None = None) -> Path:  # fmt: skip
     """Behaviour cloning of ``action`` from ``observation.state`` on a LeRobot dataset, read through
     ``LeRobotDataset``; ``env_id`` keeps only that environment's episodes, ``successful`` only those
     the demonstrator succeeded in (the sidecar's episode metrics). With ``reflex``
@@ -336,7 +352,10 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     lean is learned as a fraction of +/- ``lean_range_deg`` (leans beyond are clipped). The
     network sees ``history`` = (frames, spacing): the observation and those ``spacing``, 2
     ``spacing``, ... pilot steps before it, so that it can tell, as the demonstrator does, that the
-    robot has held still for a while.
+    robot has held still for a while. With ``chunk`` > 1 it plans that many pilot steps of actions
+    at once, as ACT does (Zhao et al. 2023), and flies the temporal ensemble of its plans
+    (:class:`BCPilot`): a network that must predict where the demonstrator goes next cannot just
+    copy its own state, and one step's mistake is averaged with the plans made before it.
 
     ``dagger_rounds`` > 0 then runs DAgger on ``env_id`` (:mod:`agents.dagger`): each round the
     pilot flies ``dagger_episodes`` episodes over ``workers`` processes, the scripted expert labels
@@ -351,11 +370,13 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         raise ValueError("DAgger needs env_id: the environment the pilot is to fly")
     if not (len(history) == 2 and all(isinstance(v, int) and v >= 1 for v in history)):
         raise ValueError(f"history must be (frames >= 1, spacing >= 1) whole numbers, got {history!r}")
+    if not (isinstance(chunk, int) and chunk >= 1):
+        raise ValueError(f"chunk must be a whole number of pilot steps >= 1, got {chunk!r}")
     frames, spacing = history
     lean_range = lean_range_deg if reflex else None
     obs, act, episode, episodes = _demonstrations(dataset, env_id, successful, lean_range)
     fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress,
-               history=(frames, spacing))  # fmt: skip
+               history=(frames, spacing), chunk=chunk)  # fmt: skip
     ckpt, loss = _fit_bc(obs, act, episode, **fit)
     config = {
         "epochs": epochs,
@@ -368,6 +389,7 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
         "dagger_rounds": dagger_rounds,
         "dagger_episodes": dagger_episodes,
         "history": [frames, spacing],
+        "chunk": chunk,
     }
     actions = {"reflex": True, "lean_range_deg": lean_range_deg} if reflex else None
     meta = dict(algo="BC", config=config, dataset=str(dataset), episodes=episodes, frames=len(obs),
@@ -391,7 +413,9 @@ def _save_bc(out: Path, ckpt: dict, meta: dict, loss: float) -> None:
 
 
 class BCPilot:
-    """A behaviour-cloned pilot (deterministic)."""
+    """A behaviour-cloned pilot (deterministic). One that plans action chunks flies, each step, the
+    mean of what its last ``chunk`` plans said for this step (ACT's temporal ensemble, uniform
+    weights)."""
 
     kind = "bc"
 
@@ -407,12 +431,15 @@ class BCPilot:
         self.mean, self.std = ckpt["mean"], ckpt["std"]
         self.frames, self.spacing = ckpt.get("history", (1, 1))
         self.past: deque[np.ndarray] = deque(maxlen=(self.frames - 1) * self.spacing + 1)  # oldest first
-        self.net = _mlp(len(self.mean), 7, ckpt["hidden"])
+        self.chunk = ckpt.get("chunk", 1)
+        self.plans: deque[np.ndarray] = deque(maxlen=self.chunk)  # newest first, (chunk, 7) each
+        self.net = _mlp(len(self.mean), 7 * self.chunk, ckpt["hidden"])
         self.net.load_state_dict(ckpt["state_dict"])
         self.net.eval()
 
     def reset(self, seed: int | None = None) -> None:
         self.past.clear()
+        self.plans.clear()
         if self.actions is not None:
             self.actions.reset()
 
@@ -430,6 +457,9 @@ class BCPilot:
         with torch.no_grad():
             x = torch.from_numpy(((features - self.mean) / self.std)[None])
             action = self.net(x)[0].numpy()
+        if self.chunk > 1:  # the plan made i steps ago says, for this step, its row i
+            self.plans.appendleft(action.reshape(self.chunk, -1))
+            action = np.mean([plan[i] for i, plan in enumerate(self.plans)], axis=0)
         return action.astype(np.float32) if self.actions is None else self.actions(action, observation)
 
     def act(self, observation: np.ndarray) -> np.ndarray:

@@ -43,6 +43,12 @@ def main(argv: list[str] | None = None) -> int:
         help="BC: FRAMES,SPACING: the network sees the observation and FRAMES-1 earlier ones, SPACING "
         "pilot steps apart (default: the current one only)",
     )
+    p.add_argument(
+        "--chunk",
+        type=int,
+        help="BC: plan this many pilot steps of actions at once and fly the mean of the plans "
+        "(ACT's action chunks and temporal ensemble; default 1: no chunks)",
+    )
     p.add_argument("--resume", help="PPO/SAC: a pilot folder to train --steps further (same ID, algorithm)")
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
@@ -64,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
                 "--dataset": args.dataset is not None,
                 "--lean-range-deg": args.lean_range_deg is not None,
                 "--history": bool(args.history),
+                "--chunk": args.chunk is not None,
                 "--dagger-rounds": args.dagger_rounds != 0,
                 "--all-episodes": args.all_episodes,
             }
@@ -74,6 +81,8 @@ def main(argv: list[str] | None = None) -> int:
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
             extra = {} if args.lean_range_deg is None else {"lean_range_deg": args.lean_range_deg}
+            if args.chunk is not None:
+                extra["chunk"] = args.chunk
             if args.history:
                 try:
                     extra["history"] = tuple(int(v) for v in args.history.split(","))

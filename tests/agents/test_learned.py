@@ -8,9 +8,17 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
 from agents.factory import make_pilot
-from agents.learned import BCPilot, default_config, pilot_actions, stack_history, train_bc
+from agents.learned import (
+    BCPilot,
+    action_chunks,
+    default_config,
+    pilot_actions,
+    stack_history,
+    train_bc,
+)
 from teleop_env.apps import train
 
 
@@ -115,15 +123,47 @@ def test_bc_history_lays_out_the_past_as_the_pilot_sees_it(tmp_path):
     assert np.array_equal(np.array(flown), stack_history(np.array(seen, np.float32), np.zeros(6), 3, 2))
 
 
+def test_bc_plans_action_chunks_and_flies_their_temporal_ensemble(tmp_path):
+    act = np.arange(10, dtype=np.float32).reshape(5, 2)  # two episodes, of three and two steps
+    chunks = action_chunks(act, np.array([0, 0, 0, 1, 1]), 2)
+    # this step's action and the next, the last one held at an episode's end
+    assert chunks.tolist() == [[0, 1, 2, 3], [2, 3, 4, 5], [4, 5, 4, 5], [6, 7, 8, 9], [8, 9, 8, 9]]
+
+    out = train_bc("datasets/reference", tmp_path / "bc", env_id="teleop/BoxLift-DCM-v0", epochs=1,
+                   chunk=3, reflex=False, progress=False)  # fmt: skip
+    assert json.loads((out / "meta.json").read_text())["config"]["chunk"] == 3
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    pilot = BCPilot(out, env)
+    o, _ = env.reset(seed=0)
+    pilot.reset(0)
+    plans, flown = [], []
+    for _ in range(6):
+        features = pilot.features(o)
+        x = torch.from_numpy(((features - pilot.mean) / pilot.std)[None])
+        with torch.no_grad():
+            plans.append(pilot.net(x)[0].numpy().reshape(3, 7))
+        flown.append(pilot.act_on(features, o))
+        o, *_ = env.step(flown[-1])
+    # Each step flies the mean of what the plans of this step and the two before said for it.
+    for k in range(6):
+        said = [plans[k - i][i] for i in range(min(k + 1, 3))]
+        assert np.allclose(flown[k], np.mean(said, axis=0), atol=1e-6), k
+    assert not np.allclose(flown[2], plans[2][0])  # the ensemble, not the newest plan alone
+    pilot.reset(0)
+    assert not pilot.plans  # a new episode starts without the last one's plans
+
+
 def test_bad_training_requests_fail_clearly(tmp_path):
     assert train.main(["--env", "teleop/Nope-v0", "--out", str(tmp_path / "x")]) == 2
     assert train.main(["--env", "teleop/Carry-DCM-v0", "--algo", "BC", "--out", str(tmp_path / "x")]) == 2
     bc = ["--env", "teleop/BoxLift-DCM-v0", "--algo", "BC", "--dataset", "datasets/reference"]
     assert train.main([*bc, "--dagger-rounds", "-1", "--out", str(tmp_path / "x")]) == 2
-    for bad in (["--history", "8"], ["--history", "8,x"], ["--history", "0,5"], ["--resume", str(tmp_path)]):
+    for bad in (["--history", "8"], ["--history", "8,x"], ["--history", "0,5"], ["--chunk", "0"],
+                ["--resume", str(tmp_path)]):  # fmt: skip
         assert train.main([*bc, *bad, "--out", str(tmp_path / "x")]) == 2, bad
     ppo = ["--env", "teleop/Carry-DCM-v0", "--out", str(tmp_path / "x")]
-    for bc_option in (["--history", "8,5"], ["--lean-range-deg", "20"], ["--dagger-rounds", "2"]):
+    for bc_option in (["--history", "8,5"], ["--lean-range-deg", "20"], ["--dagger-rounds", "2"],
+                      ["--chunk", "25"]):  # fmt: skip
         assert train.main([*ppo, *bc_option]) == 2, bc_option  # not silently ignored
     assert train.main([*ppo, "--resume", str(tmp_path / "nothing")]) == 2
     with pytest.raises(ValueError, match="TD3"):
