@@ -100,6 +100,20 @@ def test_dagger_aggregates_the_experts_labels_of_the_pilots_episodes(tmp_path):
     _act_a_little(f"bc:{out}")
 
 
+def _boxlift_bc(tmp_path, **options):
+    """A BC pilot of BoxLift-DCM trained for an epoch with ``options`` (checked in its meta.json),
+    its environment and the first observation, reset with seed 0."""
+    out = train_bc("datasets/reference", tmp_path / "bc", env_id="teleop/BoxLift-DCM-v0", epochs=1,
+                   progress=False, **options)  # fmt: skip
+    config = json.loads((out / "meta.json").read_text())["config"]
+    assert all(config[k] == (list(v) if isinstance(v, tuple) else v) for k, v in options.items())
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    pilot = BCPilot(out, env)
+    o, _ = env.reset(seed=0)
+    pilot.reset(0)
+    return pilot, env, o
+
+
 def test_bc_history_lays_out_the_past_as_the_pilot_sees_it(tmp_path):
     obs = np.arange(12, dtype=np.float32).reshape(6, 2)  # two episodes of three steps
     stacked = stack_history(obs, np.array([0, 0, 0, 1, 1, 1]), frames=2, spacing=2)
@@ -107,13 +121,7 @@ def test_bc_history_lays_out_the_past_as_the_pilot_sees_it(tmp_path):
     assert stacked[:, 2:].tolist() == [[0, 1], [0, 1], [0, 1], [6, 7], [6, 7], [6, 7]]
     assert stacked[2].tolist() == [4, 5, 0, 1] and stacked[:, :2].tolist() == obs.tolist()
 
-    out = train_bc("datasets/reference", tmp_path / "bc", env_id="teleop/BoxLift-DCM-v0", epochs=1,
-                   history=(3, 2), progress=False)  # fmt: skip
-    assert json.loads((out / "meta.json").read_text())["config"]["history"] == [3, 2]
-    env = gym.make("teleop/BoxLift-DCM-v0")
-    pilot = BCPilot(out, env)
-    o, _ = env.reset(seed=0)
-    pilot.reset(0)
+    pilot, env, o = _boxlift_bc(tmp_path, history=(3, 2))
     seen, flown = [], []
     for _ in range(6):
         seen.append(o)
@@ -129,13 +137,7 @@ def test_bc_plans_action_chunks_and_flies_their_temporal_ensemble(tmp_path):
     # this step's action and the next, the last one held at an episode's end
     assert chunks.tolist() == [[0, 1, 2, 3], [2, 3, 4, 5], [4, 5, 4, 5], [6, 7, 8, 9], [8, 9, 8, 9]]
 
-    out = train_bc("datasets/reference", tmp_path / "bc", env_id="teleop/BoxLift-DCM-v0", epochs=1,
-                   chunk=3, reflex=False, progress=False)  # fmt: skip
-    assert json.loads((out / "meta.json").read_text())["config"]["chunk"] == 3
-    env = gym.make("teleop/BoxLift-DCM-v0")
-    pilot = BCPilot(out, env)
-    o, _ = env.reset(seed=0)
-    pilot.reset(0)
+    pilot, env, o = _boxlift_bc(tmp_path, chunk=3, reflex=False)
     plans, flown = [], []
     for _ in range(6):
         features = pilot.features(o)
