@@ -71,6 +71,9 @@ CLOSE_POSE = (2.6, -1.7)  # rad: a held object drawn in, about 0.29 m in front o
 
 PROFILES = {
     "expert": PilotProfile(),
+    # The expert with three times the motor noise: demonstrations that show it recovering from
+    # the states a cloned pilot drifts into (DART, Laskey et al. 2017); the BC zoo pilot's teacher.
+    "noisy": PilotProfile(noise=0.03),
     "novice": PilotProfile(delay=0.25, postural_delay=0.12, noise=0.03, gain=0.6, force_tau=0.6),
 }
 

@@ -64,7 +64,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--env", required=True, help="environment ID, e.g. teleop/BoxLift-DCM-v0")
     p.add_argument(
-        "--pilot", default="scripted:expert", help="scripted:expert|scripted:novice|replay:DATASET"
+        "--pilot",
+        default="scripted:expert",
+        help="scripted:expert|scripted:noisy|scripted:novice|replay:DATASET",
     )
     p.add_argument("--episodes", type=int, default=1)
     p.add_argument("--out", required=True, help="dataset folder")
