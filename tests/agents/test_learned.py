@@ -4,6 +4,7 @@ both load back as pilots that act in the environment."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -153,6 +154,20 @@ def test_bc_plans_action_chunks_and_flies_their_temporal_ensemble(tmp_path):
     assert not np.allclose(flown[2], plans[2][0])  # the ensemble, not the newest plan alone
     pilot.reset(0)
     assert not pilot.plans  # a new episode starts without the last one's plans
+
+
+def test_the_zoo_bc_pilot_flies_its_action_chunks():
+    meta = json.loads(Path("agents/zoo/bc_boxlift_dcm/meta.json").read_text())
+    assert meta["config"]["chunk"] == 25 and meta["env_id"] == "teleop/BoxLift-DCM-v0"
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    pilot, _ = make_pilot("bc:agents/zoo/bc_boxlift_dcm", env, seed=0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(30):
+        action = pilot.act(obs)
+        assert action.shape == (7,) and np.all(np.abs(action) <= 1.0)
+        obs, _, terminated, truncated, _ = env.step(action)
+        assert not (terminated or truncated)
+    assert len(pilot.plans) == 25  # the ensemble runs over the last 25 plans
 
 
 def test_bad_training_requests_fail_clearly(tmp_path):
