@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates agents/zoo/bc_boxlift_dcm: records the BC pilot's demonstrations (the scripted
 # expert with three times its motor noise, profile "noisy", on BoxLift-DCM, seeds 3000-3149, the
-# 66 successful episodes kept: datasets/boxlift_dcm_noisy, 135 MB, not in git), clones them with
+# 66 successful episodes kept: datasets/boxlift_dcm_noisy, 135 MB, not in git; a dataset already
+# there is reused, so delete it to record afresh after changing the code), clones them with
 # 25-step action chunks, and evaluates the pilot on seeds 0-19. About 10 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
