@@ -10,8 +10,12 @@ reward, and the full MuJoCo state for exact replay. Each saved episode also gets
 
 from __future__ import annotations
 
+import contextlib
 import json
+import signal
 import subprocess
+import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
@@ -216,6 +220,24 @@ def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, v
         logger.close()
 
 
+@contextlib.contextmanager
+def _interrupts_deferred() -> Iterator[None]:
+    """Hold back Python's Ctrl-C (SIGINT raising KeyboardInterrupt, in the main thread) until the
+    block is done, then raise it."""
+    main = threading.current_thread() is threading.main_thread()
+    if not main or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 class TeleopRecorder(EpisodeLogger):
     """Logs every step of every episode of a teleop environment to a LeRobot dataset.
 
@@ -273,12 +295,8 @@ class TeleopRecorder(EpisodeLogger):
         """Save an episode (unless ``only_success`` and it failed); returns whether it was saved."""
         if self.only_success and not episode.metrics["success"]:
             return False
-        index = self.dataset.num_episodes
-        for frame in episode.frames:
-            self.dataset.add_frame(frame)
-        self.dataset.save_episode()
         line = {
-            "episode_index": index,
+            "episode_index": self.dataset.num_episodes,
             "env_id": self.env_id,
             "env_kwargs": self.env_kwargs,
             "seed": episode.seed,
@@ -288,8 +306,14 @@ class TeleopRecorder(EpisodeLogger):
             "versions": versions(),
             "git_commit": git_commit(),
         }
-        with open(self.root / SIDECAR, "a") as f:
-            f.write(json.dumps(line) + "\n")
+        # An interrupt between LeRobot's save and the sidecar line would leave an episode without
+        # its metadata: Ctrl-C waits until both are written.
+        with _interrupts_deferred():
+            for frame in episode.frames:
+                self.dataset.add_frame(frame)
+            self.dataset.save_episode()
+            with open(self.root / SIDECAR, "a") as f:
+                f.write(json.dumps(line) + "\n")
         return True
 
     def close(self) -> None:
