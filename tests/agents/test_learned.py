@@ -1,5 +1,5 @@
-"""Learned pilots: PPO trains for a few thousand steps and BC for a few epochs (smoke runs), and
-both load back as pilots that act in the environment."""
+"""Learned pilots: PPO trains for a few thousand steps and BC for a few epochs (smoke runs), both
+load back as pilots that act in the environment, and the zoo's BC pilot meets issue 5's goal."""
 
 from __future__ import annotations
 
@@ -21,6 +21,8 @@ from agents.learned import (
     train_bc,
 )
 from teleop_env.apps import train
+from teleop_env.evaluation import run_episode
+from teleop_env.parallel import imap
 
 
 def _act_a_little(spec: str) -> None:
@@ -168,6 +170,15 @@ def test_the_zoo_bc_pilot_flies_its_action_chunks():
         obs, _, terminated, truncated, _ = env.step(action)
         assert not (terminated or truncated)
     assert len(pilot.plans) == 25  # the ensemble runs over the last 25 plans
+
+
+def test_the_zoo_bc_pilot_succeeds_on_boxlift_dcm_as_issue_5_asks():
+    """The goal, at least half the episodes, on the first six seeds (the README's 20: 13)."""
+    jobs = [("teleop/BoxLift-DCM-v0", "bc:agents/zoo/bc_boxlift_dcm", seed) for seed in range(6)]
+    episodes = list(imap(run_episode, jobs, workers=2, progress=False))
+    wins = sum(bool(e.metrics["success"]) for e in episodes)
+    assert wins >= 3, f"{wins}/6"
+    assert not any(e.metrics["fell"] for e in episodes)
 
 
 def test_bad_training_requests_fail_clearly(tmp_path):
