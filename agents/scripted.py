@@ -50,6 +50,10 @@ LEAN_TRIM_SPEED = 0.05  # m/s: only while the robot is about still,
 LEAN_TRIM_NEAR = 0.3  # m: and near the goal (no wind-up on the way)
 PLACE_PATIENCE = 1.0  # s a pilot lowers an object that has not come down before judging it resting
 RETREAT = 0.3  # m the pilot backs a lifted object away from its stand
+# m: a pilot grips a box from its stand this far above its CoM, so that it hangs level against the
+# pads' torsional friction: it then comes to its place within 8 deg of level (gripped 4 cm above,
+# it kept much of the robot's lean, up to 16 deg, and landed on an edge)
+GRASP_ABOVE = 0.07
 ALIGN = 0.005  # m: how closely a pilot centres the hands on an object before closing them
 ARM_DEADBAND = 0.008  # m: a pilot leaves a hand alone that is this close to where it should be
 ARM_LEVER = 0.3  # m
@@ -98,7 +102,7 @@ class ScriptedPilot:
         self.p_H_min = u.pilot_params.p_H_min
         self.L_1 = u.robot_params.L_1
         # Grip a box above its CoM so it hangs level; a barbell (round plates) at its axis.
-        self.grip_above = 0.0 if u.task.object_name == "barbell" else u.robot_params.grip_above
+        self.grip_above = 0.0 if u.task.object_name == "barbell" else GRASP_ABOVE
         self.h_R_range = (u.robot_params.h_R_min, u.robot_params.h_R_max)
         self.k_v = u.mapping_params.k_v
         self.obs_index = {n: i for i, n in enumerate(u.observation_names)}

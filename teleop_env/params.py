@@ -112,7 +112,11 @@ class RobotParams(Validated):
         0.002, "m", "S: torsional friction of a small rounded pad: a gripped object pivots, damped", lo=0.0
     )
     grip_above: float = param(
-        0.04, "m", "S: hands grip this far above an object's CoM, so it hangs level", lo=0.0, hi=0.09
+        0.04,
+        "m",
+        "S: hands hold an object an episode starts with (Carry) this far above its CoM",
+        lo=0.0,
+        hi=0.09,
     )
     wheel_friction: float = param(
         1.0, "-", "S: rubber on floor; no slip at the controller's accelerations", lo=0.0

@@ -1,9 +1,10 @@
-"""The scripted expert lifts: 10 seeds per ID, over two worker processes. The bar is issue 3's
-9 of 10; BoxLift-DCM is held at its measured 8 of 10 (the box, set down as the free-rolling
-robot recoils from the release, topples in the others) and BoxLift-Manual, which the scripted
-pilot does not master yet, is not run (see the README)."""
+"""The scripted expert lifts: 10 seeds per ID, over two worker processes, against issue 3's bar of
+9 of 10. BoxLift-Manual, which the scripted pilot does not master yet, is not run (see the
+README)."""
 
 from __future__ import annotations
+
+import math
 
 import pytest
 
@@ -13,7 +14,7 @@ from teleop_env.parallel import imap
 BAR = {
     "teleop/BoxLift-Velocity-v0": 9,
     "teleop/BoxLift-Hybrid-v0": 9,
-    "teleop/BoxLift-DCM-v0": 8,
+    "teleop/BoxLift-DCM-v0": 9,
     "teleop/BarbellLift-Velocity-v0": 9,
     "teleop/BarbellLift-DCM-v0": 9,
     "teleop/BarbellLift-Hybrid-v0": 9,
@@ -33,3 +34,32 @@ def wins() -> dict[str, int]:
 @pytest.mark.parametrize("env_id", BAR)
 def test_expert_lifts(wins, env_id):
     assert wins[env_id] >= BAR[env_id], f"{env_id}: {wins[env_id]}/10"
+
+
+def _box_pitch_when_placing(grip_above: float, seed: int = 7) -> float:
+    """The box's pitch (deg) as the scripted expert starts to set it down in BoxLift-DCM."""
+    import gymnasium as gym
+
+    from agents.scripted import ScriptedPilot
+
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    pilot = ScriptedPilot(env, "expert", seed=seed)
+    pilot.grip_above = grip_above
+    obs, _ = env.reset(seed=seed)
+    sim = env.unwrapped.sim
+    box = sim.model.body("box").id
+    while pilot.phase != "place":
+        obs, _, terminated, truncated, _ = env.step(pilot.act(obs))
+        assert not (terminated or truncated), "the episode ended before the place phase"
+    w, x, y, z = sim.data.xquat[box]
+    return math.degrees(math.asin(2 * (w * y - z * x)))
+
+
+def test_a_box_gripped_high_above_its_centre_comes_to_its_place_level():
+    """GRASP_ABOVE: gripped 7 cm above its CoM, the box hangs level against the pads' torsional
+    friction; gripped 4 cm above, it keeps much of the robot's lean back (seed 7: about -16 deg
+    measured) and would land on an edge."""
+    from agents.scripted import GRASP_ABOVE
+
+    assert abs(_box_pitch_when_placing(GRASP_ABOVE)) < 10.0
+    assert abs(_box_pitch_when_placing(0.04)) > 12.0
