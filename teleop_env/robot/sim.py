@@ -126,8 +126,9 @@ class RobotSim:
         self.data.xfrc_applied[self.model.body(body).id, 0] = force_x
 
     # --- privileged measurements, for tests and metrics (the controller never uses these) ----
-    def true_pitch(self) -> float:
-        w, x, y, z = self.data.xquat[self.base_id]
+    def true_pitch(self, body: str | None = None) -> float:
+        """Pitch (rad, > 0 forward) of the robot's base, or of the named body."""
+        w, x, y, z = self.data.xquat[self.base_id if body is None else self.model.body(body).id]
         return math.asin(2.0 * (w * y - x * z))
 
     def axle_position(self) -> np.ndarray:

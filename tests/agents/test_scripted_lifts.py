@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import math
 
+import gymnasium as gym
 import pytest
 
+from agents.scripted import GRASP_ABOVE, ScriptedPilot
 from teleop_env.evaluation import run_episode
 from teleop_env.parallel import imap
 
@@ -38,28 +40,19 @@ def test_expert_lifts(wins, env_id):
 
 def _box_pitch_when_placing(grip_above: float, seed: int = 7) -> float:
     """The box's pitch (deg) as the scripted expert starts to set it down in BoxLift-DCM."""
-    import gymnasium as gym
-
-    from agents.scripted import ScriptedPilot
-
     env = gym.make("teleop/BoxLift-DCM-v0")
     pilot = ScriptedPilot(env, "expert", seed=seed)
     pilot.grip_above = grip_above
     obs, _ = env.reset(seed=seed)
-    sim = env.unwrapped.sim
-    box = sim.model.body("box").id
     while pilot.phase != "place":
         obs, _, terminated, truncated, _ = env.step(pilot.act(obs))
         assert not (terminated or truncated), "the episode ended before the place phase"
-    w, x, y, z = sim.data.xquat[box]
-    return math.degrees(math.asin(2 * (w * y - z * x)))
+    return math.degrees(env.unwrapped.sim.true_pitch("box"))
 
 
 def test_a_box_gripped_high_above_its_centre_comes_to_its_place_level():
     """GRASP_ABOVE: gripped 7 cm above its CoM, the box hangs level against the pads' torsional
     friction; gripped 4 cm above, it keeps much of the robot's lean back (seed 7: about -16 deg
     measured) and would land on an edge."""
-    from agents.scripted import GRASP_ABOVE
-
     assert abs(_box_pitch_when_placing(GRASP_ABOVE)) < 10.0
     assert abs(_box_pitch_when_placing(0.04)) > 12.0
