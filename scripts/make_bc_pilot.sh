@@ -4,6 +4,8 @@
 # 66 successful episodes kept: datasets/boxlift_dcm_noisy, 135 MB, not in git; a dataset already
 # there is reused, so delete it to record afresh after changing the code), clones them with
 # 25-step action chunks, and evaluates the pilot on seeds 0-19. About 10 minutes on 2 cores.
+# The zoo's pilot was made at commit 23be32d (see agents/zoo/README.md); today's scripted pilot
+# grips higher, succeeds in 94 of the 150, and the pilot cloned from them measured 8/20.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=datasets/boxlift_dcm_noisy
