@@ -16,6 +16,12 @@ stiff DCM force oscillates, model.md §6). The lean target theta_tgt is where th
 - DCM: lean to pitch the robot and let it roll, closing a loop on its speed and position by leaning
   back to slow down, theta_tgt = k_x dx - k_vel x_R_dot (model.md §6);
 - Manual: the same, and additionally lean back against the payload's push, -F_slow / (m_H g).
+
+A Manual pilot lifting a box (BoxLift) also changes how it holds it: it grips the box close to
+the robot's body and keeps the robot tall at both stands, which halves the payload's moment and
+keeps the push on it near 100-130 N, within what it can lean against; and it sets the box down in
+two steps, lowering it until the surface takes some weight (the push falls), then unloading it
+onto the surface as it comes upright, letting go only once the push has gone.
 """
 
 from __future__ import annotations
@@ -72,6 +78,25 @@ LIFT_PUSH = 0.03  # rad: raise it as if the lean led the push by this much
 LIFT_FORCE_SHARE = 1 / 3  # of its force low-pass: lifting, the pilot follows the push closely
 MANUAL_HAND_RATE = 0.3  # rad/s: and moves the arms of the loaded robot gently (others: 0.6)
 CLOSE_POSE = (2.6, -1.7)  # rad: a held object drawn in, about 0.29 m in front of the body
+# A Manual pilot's box lift (BoxLift-Manual; see :meth:`ScriptedPilot.hands_to_close`):
+CLOSE_GRIP_X = 0.295  # m ahead of the shoulder, the hands ~0.23 m ahead of the axle (not ~0.45 m)
+CLOSE_GRIP_Z = {"low": -0.257, "high": 0.043}  # m above the shoulder the hands start for each stand
+CLOSE_JOINT_RATE = 0.6  # rad/s, at most, at which either arm joint follows the hand target
+CLOSE_LOAD_GAIN = 20.0  # (rad/s)/rad: LOAD_GAIN of this lift; the forearms only ever raise it
+CLOSE_RETREAT = 0.2  # m: RETREAT of this lift (the tall robot backs its close box off less)
+CLOSE_CLEARANCE_UP = 0.08  # m the box is carried over the high stand (0.04 grazed its plate edge)
+CLOSE_SPEED_GAIN = 0.15  # rad/(m/s): the loop on the robot's speed (others 0.2: it oscillated)
+CLOSE_PLACE_GAIN = 0.1  # rad/m: the loop on position while lowering (others 0.04: it crept 4 cm)
+CLOSE_TRIM_MAX = 0.05  # rad: LEAN_TRIM_MAX, at any distance: the push's estimate errs by more
+CLOSE_PLACE_RATE = 0.03  # rad/s: hand rate while lowering (~9 mm/s), so the landing is felt early
+PLACE_FELT = 0.92  # the surface takes weight once the push drops to this share of its value
+UNLOAD_FORCE = 20.0  # N of push below which the pilot judges the box resting, and lets go
+UNLOAD_PRESS = 5.0  # N: below this the hands, pressing, rise again (the robot then leans on it)
+UNLOAD_HAND_RATE = 0.003  # m/s at which the hands lower the box onto the surface while it pushes
+UNLOAD_LEAN_RATE = 0.03  # rad/s at which the pilot comes upright as the surface takes the weight
+UNLOAD_LEAN_MARGIN = 0.02  # rad the lean may lead the push (as in the lift, :meth:`lean_floor`)
+UNLOAD_UPRIGHT = 0.03  # rad: the pilot lets go only when leaning back less than this
+UNLOAD_POS_GAIN = 0.1  # rad/m: meanwhile, the loop that keeps the robot over the target
 
 PROFILES = {
     "expert": PilotProfile(),
@@ -97,10 +122,11 @@ class ScriptedPilot:
         self.task, self.mapping = u.task_name, u.mapping_name
         # Draw a carried object in towards the body: by default only in Manual, where it pays.
         self.draw_in = self.mapping == "Manual" if draw_in is None else bool(draw_in)
+        self.close_grip = self.mapping == "Manual" and self.task == "BoxLift"
         self.dt = u.dt
         self.m_H = u.pilot_params.m_H
         self.p_H_min = u.pilot_params.p_H_min
-        self.L_1 = u.robot_params.L_1
+        self.L_1, self.L_2 = u.robot_params.L_1, u.robot_params.L_2
         # Grip a box above its CoM so it hangs level; a barbell (round plates) at its axis.
         self.grip_above = 0.0 if u.task.object_name == "barbell" else GRASP_ABOVE
         self.h_R_range = (u.robot_params.h_R_min, u.robot_params.h_R_max)
@@ -127,6 +153,7 @@ class ScriptedPilot:
         self.force_tau = self.profile.force_tau  # s, the low-pass through which it feels the force
         self.arms_from: float | None = None  # rad: the lean since which the arms turn against it
         self.lean_goal: float | None = None  # rad: where a deliberate shift of the lean has come to
+        self.unload_lean: float | None = None  # rad: the lean a Manual pilot unloads a box at
 
     # --- perception ---------------------------------------------------------------------------
     def _perceive(self, obs: np.ndarray) -> dict[str, float]:
@@ -153,6 +180,8 @@ class ScriptedPilot:
             if self.arms_from is not None:  # the body's shoulder holds the turn against the lean
                 phi_1 -= self.arms_from - float(obs[self.obs_index["theta_H"]])
             self.a1, self.a2 = phi_1, phi_1 + float(obs[self.obs_index["phi_2_H"]])
+            if self.close_grip:
+                self.x_t, self.z_t = self.hand_position(self.a1, self.a2)
         return np.clip(self._command(obs), -1.0, 1.0).astype(np.float32)
 
     def _command(self, obs: np.ndarray) -> np.ndarray:
@@ -203,13 +232,17 @@ class ScriptedPilot:
             # the force overstates the lean the robot needs, since the pilot cannot tell the
             # payload's part of it from the DCM error's.
             theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.75 * self.F_slow / (self.m_H * G)
+            if self.close_grip:  # the box close in: the push is mostly the payload's, all of it
+                k_x = CLOSE_PLACE_GAIN if self.phase == "place" else 0.04
+                theta = k_x * g * dx - CLOSE_SPEED_GAIN * g * o["x_R_dot"] - self.F_slow / (self.m_H * G)
         else:
             theta = 0.04 * g * dx - 0.10 * g * o["x_R_dot"]
         # A pilot keeps leaning while the robot stands short of the goal: it stands still at a lean
         # that is not quite theta_H = 0 (theta* is a model), so proportional leaning alone stalls.
-        if abs(o["x_R_dot"]) < LEAN_TRIM_SPEED and abs(dx) < LEAN_TRIM_NEAR:
+        near, trim_max = (np.inf, CLOSE_TRIM_MAX) if self.close_grip else (LEAN_TRIM_NEAR, LEAN_TRIM_MAX)
+        if abs(o["x_R_dot"]) < LEAN_TRIM_SPEED and abs(dx) < near:
             trim = self.trim + LEAN_TRIM_RATE * g * dx * self.dt
-            self.trim = float(np.clip(trim, -LEAN_TRIM_MAX, LEAN_TRIM_MAX))
+            self.trim = float(np.clip(trim, -trim_max, trim_max))
         theta += self.trim
         return float(np.clip(theta, self.lean_floor(o), 0.3))
 
@@ -279,6 +312,8 @@ class ScriptedPilot:
 
         The correction is ARM_GAIN dz / ARM_LEVER per second, at most ``rate`` rad/s; angles are
         the paper's (0 up, pi/2 forward)."""
+        if self.close_grip:
+            return self.hands_to_close(dz, rate)
         if abs(dz) < ARM_DEADBAND:
             dz = 0.0
         # The pilot's sense of the arm's leverage: the whole arm, not the upper arm alone, since the
@@ -287,6 +322,40 @@ class ScriptedPilot:
         self.a1 = float(np.clip(self.a1 + step, 1.2, 3.0))
         self.a2 += float(np.clip(a2 - self.a2, -rate * self.dt, rate * self.dt))
         return self.a1, self.a2 - self.a1
+
+    def hands_to_close(self, dz: float, rate: float) -> tuple[float, float]:
+        """The Manual box lift's arms: the pilot moves a hand target (x_t ahead of the shoulder,
+        z_t above it, in the body's frame) up by dz at ARM_GAIN, at most ``rate`` ARM_LEVER m/s,
+        and turns both joints towards the arm pose that puts the hands there, at most
+        CLOSE_JOINT_RATE: the hands move straight up and down, close to the body, rather than on
+        the arc of the upper arm."""
+        if abs(dz) < ARM_DEADBAND:
+            dz = 0.0
+        v = rate * ARM_LEVER * self.dt
+        self.z_t += float(np.clip(dz * ARM_GAIN * self.dt, -v, v))
+        reach = self.L_1 + self.L_2 - 0.005  # never quite straight
+        if np.hypot(self.x_t, self.z_t) > reach:
+            self.z_t = float(np.copysign(np.sqrt(reach**2 - self.x_t**2), self.z_t))
+        a1, a2 = self.arm_pose(self.x_t, self.z_t)
+        r = CLOSE_JOINT_RATE * self.dt
+        self.a1 += float(np.clip(a1 - self.a1, -r, r))
+        self.a2 += float(np.clip(a2 - self.a2, -r, r))
+        return self.a1, self.a2 - self.a1
+
+    def arm_pose(self, x: float, z: float) -> tuple[float, float]:
+        """Angles to the body of the upper arm and the forearm (0 up, pi/2 forward) that put the
+        hands x ahead of the shoulder and z above it, elbow down."""
+        d = float(np.hypot(x, z))
+        cos_elbow = (self.L_1**2 + d**2 - self.L_2**2) / (2 * self.L_1 * d)
+        a1 = float(np.arctan2(x, z) + np.arccos(np.clip(cos_elbow, -1.0, 1.0)))
+        return a1, float(np.arctan2(x - self.L_1 * np.sin(a1), z - self.L_1 * np.cos(a1)))
+
+    def hand_position(self, a1: float, a2: float) -> tuple[float, float]:
+        """Where the arm angles a1, a2 put the hands: ahead of the shoulder, above it (m)."""
+        return (
+            self.L_1 * np.sin(a1) + self.L_2 * np.sin(a2),
+            self.L_1 * np.cos(a1) + self.L_2 * np.cos(a2),
+        )
 
     def phase_after(self, name: str, condition: bool, hold: float = 0.0) -> None:
         """Go to phase ``name`` once ``condition`` has held for ``hold`` seconds."""
@@ -307,6 +376,8 @@ class ScriptedPilot:
         the ``dest`` height, then (``place``) put it down, release and back away."""
         if self.phase == "start":
             self.a1, self.a2 = POSES[source]
+            if self.close_grip:
+                self.x_t, self.z_t = CLOSE_GRIP_X, CLOSE_GRIP_Z[source]
             self.since, self.t_phase = None, self.t
             self.phase = "reach"
         ph = self.phase
@@ -326,7 +397,8 @@ class ScriptedPilot:
         elif ph == "grasp":
             dx_move = o["hand_obj_dx"]
             self.phase_after("lift", o["grasped"] > 0.5, 0.2)
-            self.lift_from, self.retreat_to = o["obj_target_dz"], o["obj_target_dx"] + RETREAT
+            retreat = CLOSE_RETREAT if self.close_grip else RETREAT
+            self.lift_from, self.retreat_to = o["obj_target_dz"], o["obj_target_dx"] + retreat
         elif ph == "lift" and self.mapping == "Manual":
             rise = self.lift_from - o["obj_target_dz"]
             a2 = self.manual_lift(o, rise)
@@ -352,28 +424,43 @@ class ScriptedPilot:
                 self.phase_after("place", abs(dx_move) < 0.015 and abs(o["x_R_dot"]) < 0.03, 0.3)
         elif ph == "place":  # lower it; let go the moment it rests, before the robot feels it
             dx_move = o["obj_target_dx"]
-            dz_hands = o["obj_target_dz"] - 0.015
-            # Resting: at the target height, or (a tilted box lands on an edge first) no longer
-            # coming down although the hands push it down.
             if not self.dz_seen:
-                self.dz_start = o["obj_target_dz"]
+                self.dz_start, self.F_place = o["obj_target_dz"], self.F_slow
             self.dz_seen.append(o["obj_target_dz"])
-            # Judged once it has come down (or the hands have pushed for PLACE_PATIENCE): at the
-            # start of the phase it is still, because the pilot has only just begun to lower it.
-            lowered = o["obj_target_dz"] - self.dz_start > 0.005 or self.t - self.t_phase > PLACE_PATIENCE
-            stalled = (
-                lowered
-                and len(self.dz_seen) == self.dz_seen.maxlen
-                and self.dz_seen[-1] - self.dz_seen[0] < 0.002
-                and o["obj_target_dz"] > -0.05
-            )
-            self.phase_after("release", abs(o["obj_target_dz"]) < 0.01 or stalled)
+            if self.close_grip:  # Manual: slowly, until the surface takes weight; then unload it
+                dz_hands, hand_rate = o["obj_target_dz"], CLOSE_PLACE_RATE
+                felt = self.F_slow < PLACE_FELT * self.F_place
+                self.phase_after("unload", felt or abs(o["obj_target_dz"]) < 0.005)
+            else:
+                dz_hands = o["obj_target_dz"] - 0.015
+                # Resting: at the target height, or (a tilted box lands on an edge first) no longer
+                # coming down although the hands push it down. Judged once it has come down (or the
+                # hands have pushed for PLACE_PATIENCE): at the start of the phase it is still,
+                # because the pilot has only just begun to lower it.
+                lowered = o["obj_target_dz"] - self.dz_start > 0.005 or self.t - self.t_phase > PLACE_PATIENCE
+                stalled = (
+                    lowered
+                    and len(self.dz_seen) == self.dz_seen.maxlen
+                    and self.dz_seen[-1] - self.dz_seen[0] < 0.002
+                    and o["obj_target_dz"] > -0.05
+                )
+                self.phase_after("release", abs(o["obj_target_dz"]) < 0.01 or stalled)
+        elif ph == "unload":
+            dx_move = o["obj_target_dx"]
+            self.unload(o)
         elif ph == "release":
             self.phase_after("back", o["grasped"] < 0.5, 0.3)
         elif ph in ("back", "done"):
             dx_move = o["hand_obj_dx"] - 0.4
             self.phase_after("done", abs(dx_move) < 0.05)
         theta_tgt = self.locomotion(o, dx_move)
+        if ph == "unload":  # the lean follows the unloading, and keeps the robot over the target
+            theta_tgt = (
+                self.unload_lean
+                - SHIFT_SPEED_GAIN * o["x_R_dot"]
+                + UNLOAD_POS_GAIN * o["obj_target_dx"]
+                + self.trim
+            )
         phi_1, phi_2 = self.hands_to(o, dz_hands, a2, hand_rate)
         if self.arms_from is not None:
             turn = self.arms_from - o["theta_H"]
@@ -409,19 +496,47 @@ class ScriptedPilot:
         unbalanced = -o["theta_H"] - self.F_slow / (self.m_H * G) - LOAD_SPEED_GAIN * o["x_R_dot"]
         if rise > LIFT_RISE:
             unbalanced = max(unbalanced, LIFT_PUSH)
-        step = float(np.clip(LOAD_GAIN * unbalanced, -FOREARM_RATE, FOREARM_RATE)) * self.dt
+        if self.close_grip:  # the hands, not the forearm, rise; never down (it rocks the box)
+            step = float(np.clip(CLOSE_LOAD_GAIN * unbalanced, 0.0, FOREARM_RATE)) * self.dt
+            self.z_t += step * ARM_LEVER
+        else:
+            step = float(np.clip(LOAD_GAIN * unbalanced, -FOREARM_RATE, FOREARM_RATE)) * self.dt
         self.a2 -= step  # a smaller angle to the body raises the forearm
         return self.a2
 
+    def unload(self, o: dict[str, float]) -> None:
+        """Manual: hand a box that rests on its surface over to it. While the pilot feels the push,
+        the hands lower the box at UNLOAD_HAND_RATE (in the world: corrected for the robot's pitch
+        since the unload began), so the surface takes more of its weight; the pilot comes upright
+        as the push falls, the lean never ahead of it by more than UNLOAD_LEAN_MARGIN; and lets go
+        once the push has gone (below UNLOAD_FORCE) and they stand nearly upright. Letting go of a
+        box the robot still leans on makes the robot, and the pilot, fall forward."""
+        if self.unload_lean is None:
+            self.unload_lean, self.unload_pitch, self.unload_z = o["theta_H"], o["theta_R"], self.z_t
+        if self.F_slow > UNLOAD_FORCE:
+            self.unload_z -= UNLOAD_HAND_RATE * self.dt
+        elif self.F_slow < UNLOAD_PRESS:
+            self.unload_z += UNLOAD_HAND_RATE * self.dt
+        self.z_t = self.unload_z + self.x_t * (o["theta_R"] - self.unload_pitch)
+        push = self.F_slow / (self.m_H * G)
+        lean = self.unload_lean + UNLOAD_LEAN_RATE * self.dt
+        self.unload_lean = min(lean, 0.0, UNLOAD_LEAN_MARGIN - push)
+        resting = self.F_slow < UNLOAD_FORCE and o["theta_H"] > -UNLOAD_UPRIGHT
+        self.phase_after("release", resting, 0.3)
+
     def height_level(self, level: str) -> float:
-        """The robot height for a level: the highest for the high surface, else the lowest."""
+        """The robot height for a level: the highest for the high surface, else the lowest (a Manual
+        pilot lifting a box keeps it tallest: its close-in hands reach the low stand from there)."""
+        if self.close_grip:
+            return self.h_R_range[1] - 0.005
         return self.h_R_range[1] - 0.005 if level == "high" else self.h_R_range[0] + 0.005
 
     def plan_boxlift(self, o: dict[str, float]) -> dict[str, float]:
         if self.phase == "start":
             self.up = o["obj_target_dz"] > 0
         src, dst = ("low", "high") if self.up else ("high", "low")
-        return self.manipulate(o, src, dst, clearance=0.04 if self.up else 0.02, place=True)
+        up_clearance = CLOSE_CLEARANCE_UP if self.close_grip else 0.04
+        return self.manipulate(o, src, dst, clearance=up_clearance if self.up else 0.02, place=True)
 
     def plan_barbelllift(self, o: dict[str, float]) -> dict[str, float]:
         return self.manipulate(o, "bar", "high", clearance=0.04, place=False)

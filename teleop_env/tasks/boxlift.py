@@ -18,7 +18,10 @@ from teleop_env.tasks.base import Start, Task
 class BoxLift(Task):
     name = "BoxLift"
     object_name = "box"
-    duration = 60.0
+    # s: long enough that the mapping, not the clock, decides success (the scripted expert takes
+    # 35-52 s in DCM and 57-90 s in Manual, where it unloads the box by leaning); completion time
+    # is the metric that says how long.
+    duration = 120.0
     low_x, high_x = 0.8, 1.6  # m, the stands
     layout: ClassVar[dict[str, float]] = {"low_x": low_x, "high_x": high_x, "barbell_x": -3.0}
     success_hold = 0.5

@@ -1,6 +1,5 @@
 """The scripted expert lifts: 10 seeds per ID, over two worker processes, against issue 3's bar of
-9 of 10. BoxLift-Manual, which the scripted pilot does not master yet, is not run (see the
-README)."""
+9 of 10, and what its lifts rely on."""
 
 from __future__ import annotations
 
@@ -9,6 +8,7 @@ import math
 import gymnasium as gym
 import pytest
 
+import agents.scripted
 from agents.scripted import GRASP_ABOVE, ScriptedPilot
 from teleop_env.evaluation import run_episode
 from teleop_env.parallel import imap
@@ -17,6 +17,7 @@ BAR = {
     "teleop/BoxLift-Velocity-v0": 9,
     "teleop/BoxLift-Hybrid-v0": 9,
     "teleop/BoxLift-DCM-v0": 9,
+    "teleop/BoxLift-Manual-v0": 9,
     "teleop/BarbellLift-Velocity-v0": 9,
     "teleop/BarbellLift-DCM-v0": 9,
     "teleop/BarbellLift-Hybrid-v0": 9,
@@ -56,3 +57,15 @@ def test_a_box_gripped_high_above_its_centre_comes_to_its_place_level():
     measured) and would land on an edge."""
     assert abs(_box_pitch_when_placing(GRASP_ABOVE)) < 10.0
     assert abs(_box_pitch_when_placing(0.04)) > 12.0
+
+
+def test_a_manual_pilot_lets_go_of_a_box_only_once_its_surface_carries_it(monkeypatch):
+    """BoxLift-Manual: the pilot unloads the box onto its stand before letting go. A pilot who lets
+    go as soon as the box rests, while the robot still leans back against its weight, makes the
+    robot fall forward (seed 0: it falls; seeds 0-5 measured: all fall)."""
+    episode = run_episode("teleop/BoxLift-Manual-v0", "scripted:expert", 0)
+    assert episode.metrics["success"] and not episode.metrics["fell"]
+    monkeypatch.setattr(agents.scripted, "UNLOAD_FORCE", math.inf)
+    monkeypatch.setattr(agents.scripted, "UNLOAD_UPRIGHT", math.inf)
+    episode = run_episode("teleop/BoxLift-Manual-v0", "scripted:expert", 0)
+    assert episode.metrics["fell"]
