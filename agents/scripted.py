@@ -78,21 +78,22 @@ LIFT_PUSH = 0.03  # rad: raise it as if the lean led the push by this much
 LIFT_FORCE_SHARE = 1 / 3  # of its force low-pass: lifting, the pilot follows the push closely
 MANUAL_HAND_RATE = 0.3  # rad/s: and moves the arms of the loaded robot gently (others: 0.6)
 CLOSE_POSE = (2.6, -1.7)  # rad: a held object drawn in, about 0.29 m in front of the body
-# A Manual pilot's box lift (BoxLift-Manual; see :meth:`ScriptedPilot.hands_to_close`):
+# A Manual pilot's box lift (BoxLift-Manual; see :meth:`ScriptedPilot.hands_to_close`). In brackets,
+# the expert's successes on seeds 0-29 with the other value (27/30 with these):
 CLOSE_GRIP_X = 0.295  # m ahead of the shoulder, the hands ~0.23 m ahead of the axle (not ~0.45 m)
 CLOSE_GRIP_Z = {"low": -0.257, "high": 0.043}  # m above the shoulder the hands start for each stand
 CLOSE_JOINT_RATE = 0.6  # rad/s, at most, at which either arm joint follows the hand target
-CLOSE_LOAD_GAIN = 20.0  # (rad/s)/rad: LOAD_GAIN of this lift; the forearms only ever raise it
-CLOSE_RETREAT = 0.2  # m: RETREAT of this lift (the tall robot backs its close box off less)
-CLOSE_CLEARANCE_UP = 0.08  # m the box is carried over the high stand (0.04 grazed its plate edge)
-CLOSE_SPEED_GAIN = 0.15  # rad/(m/s): the loop on the robot's speed (others 0.2: it oscillated)
-CLOSE_PLACE_GAIN = 0.1  # rad/m: the loop on position while lowering (others 0.04: it crept 4 cm)
-CLOSE_TRIM_MAX = 0.05  # rad: LEAN_TRIM_MAX, at any distance: the push's estimate errs by more
-CLOSE_PLACE_RATE = 0.03  # rad/s: hand rate while lowering (~9 mm/s), so the landing is felt early
+CLOSE_LOAD_GAIN = 20.0  # (rad/s)/rad: LOAD_GAIN of this lift, whose hands only ever rise (3: 21/30)
+CLOSE_RETREAT = 0.2  # m: RETREAT of this lift (0.3: 21/30)
+CLOSE_CLEARANCE_UP = 0.08  # m the box is carried over the high stand (0.04: 10/30)
+CLOSE_SPEED_GAIN = 0.15  # rad/(m/s): the lean's loop on the robot's speed (0.2, as in Carry: 16/30)
+CLOSE_PLACE_GAIN = 0.1  # rad/m: its loop on position while lowering (0.04: 23/30, set 3-5 cm short)
+CLOSE_TRIM_MAX = 0.05  # rad: LEAN_TRIM_MAX, at any distance (0.008 near the goal: 0/30, time-outs)
+CLOSE_PLACE_RATE = 0.03  # rad/s: hand rate while lowering, ~9 mm/s (0.07: 10/30)
 PLACE_FELT = 0.92  # the surface takes weight once the push drops to this share of its value
 UNLOAD_FORCE = 20.0  # N of push below which the pilot judges the box resting, and lets go
-UNLOAD_PRESS = 5.0  # N: below this the hands, pressing, rise again (the robot then leans on it)
-UNLOAD_HAND_RATE = 0.003  # m/s at which the hands lower the box onto the surface while it pushes
+UNLOAD_PRESS = 5.0  # N: below this the hands rise again, not to press the box into the surface
+UNLOAD_HAND_RATE = 0.003  # m/s the hands lower the box onto the surface while it pushes (0: 0/30)
 UNLOAD_LEAN_RATE = 0.03  # rad/s at which the pilot comes upright as the surface takes the weight
 UNLOAD_LEAN_MARGIN = 0.02  # rad the lean may lead the push (as in the lift, :meth:`lean_floor`)
 UNLOAD_UPRIGHT = 0.03  # rad: the pilot lets go only when leaning back less than this

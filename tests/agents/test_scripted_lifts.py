@@ -6,10 +6,11 @@ from __future__ import annotations
 import math
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 import agents.scripted
-from agents.scripted import GRASP_ABOVE, ScriptedPilot
+from agents.scripted import CLOSE_GRIP_X, CLOSE_GRIP_Z, GRASP_ABOVE, ScriptedPilot
 from teleop_env.evaluation import run_episode
 from teleop_env.parallel import imap
 
@@ -69,3 +70,14 @@ def test_a_manual_pilot_lets_go_of_a_box_only_once_its_surface_carries_it(monkey
     monkeypatch.setattr(agents.scripted, "UNLOAD_UPRIGHT", math.inf)
     episode = run_episode("teleop/BoxLift-Manual-v0", "scripted:expert", 0)
     assert episode.metrics["fell"]
+
+
+def test_the_close_grip_arm_pose_puts_the_hands_where_the_pilot_aims_them():
+    """The Manual box lift moves a hand target and solves the two-link arm for it, elbow down."""
+    pilot = ScriptedPilot(gym.make("teleop/BoxLift-Manual-v0"))
+    for z in (CLOSE_GRIP_Z["low"], CLOSE_GRIP_Z["high"], 0.0):
+        a1, a2 = pilot.arm_pose(CLOSE_GRIP_X, z)
+        assert np.allclose(pilot.hand_position(a1, a2), (CLOSE_GRIP_X, z), atol=1e-9)
+        elbow = pilot.L_1 * np.array([np.sin(a1), np.cos(a1)])
+        # below the line from the shoulder to the hands
+        assert np.cross((CLOSE_GRIP_X, z), elbow) < 0
