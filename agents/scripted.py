@@ -95,7 +95,7 @@ UNLOAD_FORCE = 20.0  # N of push below which the pilot judges the box resting, a
 UNLOAD_PRESS = 5.0  # N: below this the hands rise again, not to press the box into the surface
 UNLOAD_HAND_RATE = 0.003  # m/s the hands lower the box onto the surface while it pushes (0: 0/30)
 UNLOAD_LEAN_RATE = 0.03  # rad/s at which the pilot comes upright as the surface takes the weight
-UNLOAD_LEAN_MARGIN = 0.02  # rad the lean may lead the push (as in the lift, :meth:`lean_floor`)
+UNLOAD_LEAN_MARGIN = 0.02  # rad the lean, coming upright, may lead the push by
 UNLOAD_UPRIGHT = 0.03  # rad: the pilot lets go only when leaning back less than this
 UNLOAD_POS_GAIN = 0.1  # rad/m: meanwhile, the loop that keeps the robot over the target
 
@@ -181,8 +181,8 @@ class ScriptedPilot:
             if self.arms_from is not None:  # the body's shoulder holds the turn against the lean
                 phi_1 -= self.arms_from - float(obs[self.obs_index["theta_H"]])
             self.a1, self.a2 = phi_1, phi_1 + float(obs[self.obs_index["phi_2_H"]])
-            if self.close_grip:
-                self.x_t, self.z_t = self.hand_position(self.a1, self.a2)
+            if self.close_grip:  # the hands' height as the body holds them; their reach as aimed
+                self.z_t = self.hand_position(self.a1, self.a2)[1]
         return np.clip(self._command(obs), -1.0, 1.0).astype(np.float32)
 
     def _command(self, obs: np.ndarray) -> np.ndarray:
@@ -232,10 +232,11 @@ class ScriptedPilot:
             # Lean back against most of the felt push, and let the robot's motion say the rest:
             # the force overstates the lean the robot needs, since the pilot cannot tell the
             # payload's part of it from the DCM error's.
-            theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.75 * self.F_slow / (self.m_H * G)
             if self.close_grip:  # the box close in: the push is mostly the payload's, all of it
                 k_x = CLOSE_PLACE_GAIN if self.phase == "place" else 0.04
                 theta = k_x * g * dx - CLOSE_SPEED_GAIN * g * o["x_R_dot"] - self.F_slow / (self.m_H * G)
+            else:
+                theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.75 * self.F_slow / (self.m_H * G)
         else:
             theta = 0.04 * g * dx - 0.10 * g * o["x_R_dot"]
         # A pilot keeps leaning while the robot stands short of the goal: it stands still at a lean
@@ -329,14 +330,14 @@ class ScriptedPilot:
         z_t above it, in the body's frame) up by dz at ARM_GAIN, at most ``rate`` ARM_LEVER m/s,
         and turns both joints towards the arm pose that puts the hands there, at most
         CLOSE_JOINT_RATE: the hands move straight up and down, close to the body, rather than on
-        the arc of the upper arm."""
+        the arc of the upper arm. (The forearm angle :meth:`hands_to` is given does not apply.)"""
         if abs(dz) < ARM_DEADBAND:
             dz = 0.0
         v = rate * ARM_LEVER * self.dt
         self.z_t += float(np.clip(dz * ARM_GAIN * self.dt, -v, v))
         reach = self.L_1 + self.L_2 - 0.005  # never quite straight
         if np.hypot(self.x_t, self.z_t) > reach:
-            self.z_t = float(np.copysign(np.sqrt(reach**2 - self.x_t**2), self.z_t))
+            self.z_t = float(np.copysign(np.sqrt(max(reach**2 - self.x_t**2, 0.0)), self.z_t))
         a1, a2 = self.arm_pose(self.x_t, self.z_t)
         r = CLOSE_JOINT_RATE * self.dt
         self.a1 += float(np.clip(a1 - self.a1, -r, r))
@@ -345,8 +346,8 @@ class ScriptedPilot:
 
     def arm_pose(self, x: float, z: float) -> tuple[float, float]:
         """Angles to the body of the upper arm and the forearm (0 up, pi/2 forward) that put the
-        hands x ahead of the shoulder and z above it, elbow down."""
-        d = float(np.hypot(x, z))
+        hands x ahead of the shoulder and z above it, elbow down (as near as the arm reaches)."""
+        d = max(float(np.hypot(x, z)), abs(self.L_1 - self.L_2) + 1e-6)
         cos_elbow = (self.L_1**2 + d**2 - self.L_2**2) / (2 * self.L_1 * d)
         a1 = float(np.arctan2(x, z) + np.arccos(np.clip(cos_elbow, -1.0, 1.0)))
         return a1, float(np.arctan2(x - self.L_1 * np.sin(a1), z - self.L_1 * np.cos(a1)))
@@ -423,7 +424,7 @@ class ScriptedPilot:
             dz_hands = o["obj_target_dz"] + clearance
             if place:
                 self.phase_after("place", abs(dx_move) < 0.015 and abs(o["x_R_dot"]) < 0.03, 0.3)
-        elif ph == "place":  # lower it; let go the moment it rests, before the robot feels it
+        elif ph == "place":  # lower it; let go the moment it rests (Manual: unload it first)
             dx_move = o["obj_target_dx"]
             if not self.dz_seen:
                 self.dz_start, self.F_place = o["obj_target_dz"], self.F_slow
@@ -454,7 +455,7 @@ class ScriptedPilot:
         elif ph in ("back", "done"):
             dx_move = o["hand_obj_dx"] - 0.4
             self.phase_after("done", abs(dx_move) < 0.05)
-        theta_tgt = self.locomotion(o, dx_move)
+        theta_tgt = self.locomotion(o, dx_move)  # (in the unload, for its trim of the lean only)
         if ph == "unload":  # the lean follows the unloading, and keeps the robot over the target
             theta_tgt = (
                 self.unload_lean
@@ -489,9 +490,9 @@ class ScriptedPilot:
         far as the push balances the lean: the robot, leaning with the pilot, stays balanced for
         the part of the weight it carries, until it carries it all and the object rises. The lean
         leads the push by the margin :meth:`lean_floor` leaves (0.01 rad), and that lead is what
-        raises the forearms; LEAN_SHIFT_RATE only caps the pace. (Lifting at once would bring
-        ~200 N onto a pilot who, upright, resists ~120 N at the toes.) Returns the forearm's angle
-        to the body."""
+        raises the forearms (with the close grip, the hands' target); LEAN_SHIFT_RATE only caps the
+        pace. (Lifting at once would bring ~200 N onto a pilot who, upright, resists ~120 N at the
+        toes.) Returns the forearm's angle to the body."""
         self.force_tau = LIFT_FORCE_SHARE * self.profile.force_tau
         self.shift_lean(o, -LEAN_SHIFT_RATE)
         unbalanced = -o["theta_H"] - self.F_slow / (self.m_H * G) - LOAD_SPEED_GAIN * o["x_R_dot"]
@@ -502,16 +503,17 @@ class ScriptedPilot:
             self.z_t += step * ARM_LEVER
         else:
             step = float(np.clip(LOAD_GAIN * unbalanced, -FOREARM_RATE, FOREARM_RATE)) * self.dt
-        self.a2 -= step  # a smaller angle to the body raises the forearm
+            self.a2 -= step  # a smaller angle to the body raises the forearm
         return self.a2
 
     def unload(self, o: dict[str, float]) -> None:
         """Manual: hand a box that rests on its surface over to it. While the pilot feels the push,
         the hands lower the box at UNLOAD_HAND_RATE (in the world: corrected for the robot's pitch
         since the unload began), so the surface takes more of its weight; the pilot comes upright
-        as the push falls, the lean never ahead of it by more than UNLOAD_LEAN_MARGIN; and lets go
+        as the push falls, the lean never ahead of it by more than UNLOAD_LEAN_MARGIN (the hands
+        rise again should the push fall below UNLOAD_PRESS, not to press the box down); and lets go
         once the push has gone (below UNLOAD_FORCE) and they stand nearly upright. Letting go of a
-        box the robot still leans on makes the robot, and the pilot, fall forward."""
+        box the robot still leans back against makes it fall (seeds 0-5: all six)."""
         if self.unload_lean is None:
             self.unload_lean, self.unload_pitch, self.unload_z = o["theta_H"], o["theta_R"], self.z_t
         if self.F_slow > UNLOAD_FORCE:

@@ -73,11 +73,18 @@ def test_a_manual_pilot_lets_go_of_a_box_only_once_its_surface_carries_it(monkey
 
 
 def test_the_close_grip_arm_pose_puts_the_hands_where_the_pilot_aims_them():
-    """The Manual box lift moves a hand target and solves the two-link arm for it, elbow down."""
-    pilot = ScriptedPilot(gym.make("teleop/BoxLift-Manual-v0"))
+    """The Manual box lift moves a hand target and solves the two-link arm for it, elbow down: the
+    simulated robot, upright with its arms at that pose, has its hands there (within 5 mm: the
+    pads' centre is not quite the forearm's end)."""
+    env = gym.make("teleop/BoxLift-Manual-v0")
+    env.reset(seed=0)
+    pilot, sim = ScriptedPilot(env), env.unwrapped.sim
+    shoulders = [sim.model.joint(f"shoulder_pitch_{side}").id for side in ("left", "right")]
     for z in (CLOSE_GRIP_Z["low"], CLOSE_GRIP_Z["high"], 0.0):
         a1, a2 = pilot.arm_pose(CLOSE_GRIP_X, z)
         assert np.allclose(pilot.hand_position(a1, a2), (CLOSE_GRIP_X, z), atol=1e-9)
-        elbow = pilot.L_1 * np.array([np.sin(a1), np.cos(a1)])
-        # below the line from the shoulder to the hands
-        assert np.cross((CLOSE_GRIP_X, z), elbow) < 0
+        ex, ez = pilot.L_1 * np.sin(a1), pilot.L_1 * np.cos(a1)
+        assert CLOSE_GRIP_X * ez - z * ex < 0  # the elbow below the line from shoulder to hands
+        sim.reset(phi_1=a1, phi_2=a2 - a1, theta=0.0)
+        hands = sim.hands_centre() - sim.data.xanchor[shoulders].mean(axis=0)
+        assert np.allclose(hands[[0, 2]], (CLOSE_GRIP_X, z), atol=0.005), hands
