@@ -19,7 +19,7 @@ stiff DCM force oscillates, model.md §6). The lean target theta_tgt is where th
 
 A Manual pilot lifting a box (BoxLift) also changes how it holds it: it grips the box close to
 the robot's body and keeps the robot tall at both stands, which halves the payload's moment and
-keeps the push on it near 100-130 N, within what it can lean against; and it sets the box down in
+keeps the push on it below ~140 N, within what it can lean against; and it sets the box down in
 two steps, lowering it until the surface takes some weight (the push falls), then unloading it
 onto the surface as it comes upright, letting go only once the push has gone.
 """
@@ -498,7 +498,7 @@ class ScriptedPilot:
         unbalanced = -o["theta_H"] - self.F_slow / (self.m_H * G) - LOAD_SPEED_GAIN * o["x_R_dot"]
         if rise > LIFT_RISE:
             unbalanced = max(unbalanced, LIFT_PUSH)
-        if self.close_grip:  # the hands, not the forearm, rise; never down (it rocks the box)
+        if self.close_grip:  # the hands' target rises, and never comes down while lifting
             step = float(np.clip(CLOSE_LOAD_GAIN * unbalanced, 0.0, FOREARM_RATE)) * self.dt
             self.z_t += step * ARM_LEVER
         else:

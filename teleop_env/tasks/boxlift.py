@@ -19,7 +19,7 @@ class BoxLift(Task):
     name = "BoxLift"
     object_name = "box"
     # s: long enough that the mapping, not the clock, decides success (the scripted expert takes
-    # 35-52 s in DCM and 57-90 s in Manual, where it unloads the box by leaning); completion time
+    # 33-53 s in DCM and 57-90 s in Manual, where it unloads the box by leaning); completion time
     # is the metric that says how long.
     duration = 120.0
     low_x, high_x = 0.8, 1.6  # m, the stands

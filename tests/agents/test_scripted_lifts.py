@@ -63,7 +63,7 @@ def test_a_box_gripped_high_above_its_centre_comes_to_its_place_level():
 def test_a_manual_pilot_lets_go_of_a_box_only_once_its_surface_carries_it(monkeypatch):
     """BoxLift-Manual: the pilot unloads the box onto its stand before letting go. A pilot who lets
     go as soon as the box rests, while the robot still leans back against its weight, makes the
-    robot fall forward (seed 0: it falls; seeds 0-5 measured: all fall)."""
+    robot fall (seed 0: it falls; seeds 0-5 measured: all fall)."""
     episode = run_episode("teleop/BoxLift-Manual-v0", "scripted:expert", 0)
     assert episode.metrics["success"] and not episode.metrics["fell"]
     monkeypatch.setattr(agents.scripted, "UNLOAD_FORCE", math.inf)
