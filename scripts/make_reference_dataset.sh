@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates datasets/reference: the scripted expert on all nine IDs, state only.
 # Carry: 2 episodes per mapping; BoxLift and BarbellLift: 1 (they are long), except BoxLift-DCM: 12,
-# the demonstrations of the behaviour-cloning pilot (agents/zoo/bc_boxlift_dcm). Episode k has seed k.
+# clean demonstrations for behaviour cloning (the zoo's BC pilot is cloned from the noisy expert's
+# instead: scripts/make_bc_pilot.sh). Episode k has seed k.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=datasets/reference
