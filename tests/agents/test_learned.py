@@ -173,7 +173,7 @@ def test_the_zoo_bc_pilot_flies_its_action_chunks():
 
 
 def test_the_zoo_bc_pilot_succeeds_on_boxlift_dcm_as_issue_5_asks():
-    """The goal, at least half the episodes, on the first six seeds (the README's 20: 13)."""
+    """The goal, at least half the episodes, on the first six seeds (the README's 20: 20)."""
     jobs = [("teleop/BoxLift-DCM-v0", "bc:agents/zoo/bc_boxlift_dcm", seed) for seed in range(6)]
     episodes = list(imap(run_episode, jobs, workers=2, progress=False))
     wins = sum(bool(e.metrics["success"]) for e in episodes)
