@@ -4,8 +4,9 @@
 # successful episodes kept: 124 of the 150, datasets/boxlift_dcm_noisy, 283 MB, not in git; a
 # dataset already there is reused, so delete it to record afresh after changing the code), clones
 # them with 25-step action chunks and training seed 1, and evaluates the pilot on seeds 0-19.
-# About 15 minutes on 2 cores (8 with the dataset already there). The training seed matters as much as the data: seeds 0, 1 and 2 of
-# the same run measured 11/20, 20/20 and 0/20 (agents/zoo/README.md).
+# About 15 minutes on 2 cores (8 with the dataset already there). The training seed matters as
+# much as the data: seeds 0, 1 and 2 of the same run measured 11/20, 20/20 and 0/20
+# (agents/zoo/README.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=datasets/boxlift_dcm_noisy
