@@ -231,12 +231,12 @@ class ScriptedPilot:
         if self.mode == "Manual":
             # Lean back against most of the felt push, and let the robot's motion say the rest:
             # the force overstates the lean the robot needs, since the pilot cannot tell the
-            # payload's part of it from the DCM error's.
-            if self.close_grip:  # the box close in: the push is mostly the payload's, all of it
-                k_x = CLOSE_PLACE_GAIN if self.phase == "place" else 0.04
-                theta = k_x * g * dx - CLOSE_SPEED_GAIN * g * o["x_R_dot"] - self.F_slow / (self.m_H * G)
-            else:
-                theta = 0.04 * g * dx - 0.2 * g * o["x_R_dot"] - 0.75 * self.F_slow / (self.m_H * G)
+            # payload's part of it from the DCM error's. With the box close in (the close grip) the
+            # push is mostly the payload's: all of it.
+            k_x, k_vel, share = 0.04, 0.2, 0.75
+            if self.close_grip:
+                k_x, k_vel, share = CLOSE_PLACE_GAIN if self.phase == "place" else 0.04, CLOSE_SPEED_GAIN, 1.0
+            theta = k_x * g * dx - k_vel * g * o["x_R_dot"] - share * self.F_slow / (self.m_H * G)
         else:
             theta = 0.04 * g * dx - 0.10 * g * o["x_R_dot"]
         # A pilot keeps leaning while the robot stands short of the goal: it stands still at a lean
