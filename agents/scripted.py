@@ -133,7 +133,7 @@ class ScriptedPilot:
         self.h_R_range = (u.robot_params.h_R_min, u.robot_params.h_R_max)
         self.k_v = u.mapping_params.k_v
         self.obs_index = {n: i for i, n in enumerate(u.observation_names)}
-        fields = u._action_fields
+        fields = u.action_fields
         self.a_low = np.array([f.low for f in fields])
         self.a_span = np.array([f.high - f.low for f in fields])
         self.height_ratio = u.mapping_params.beta_z * u.robot_params.h_R_nom / u.pilot_params.h_H_nom
@@ -223,7 +223,7 @@ class ScriptedPilot:
         g = self.profile.gain
         if self.mapping == "Hybrid":
             self.use_dcm = abs(dx) > HYBRID_DCM_BEYOND and o["grasped"] > 0.5
-            if o["dcm_active"] < 0.5:  # until the switch has happened, drive as in Velocity
+            if o["dcm_weight"] < 0.5:  # until the switch has happened, drive as in Velocity
                 return float(np.clip(0.5 * g * dx, -0.2, 0.4)) / self.k_v
         if self.mode == "Velocity":
             v_des = float(np.clip(0.5 * g * dx, -0.2, 0.4))

@@ -14,27 +14,38 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 
 import gymnasium as gym
 
-from teleop_env.mappings import MAPPINGS
+from teleop_env.mappings import MAPPINGS, Mapping
 from teleop_env.tasks import TASKS
 
 __version__ = "0.1.0"
-
-PILOT_RATE = 50.0  # Hz, the default pilot rate that max_episode_steps assumes
 
 
 def env_id(task: str, mapping: str) -> str:
     return f"teleop/{task}-{mapping}-v0"
 
 
-ENV_IDS = [env_id(t, m) for t in TASKS for m in MAPPINGS]
+def _register(mapping: str) -> list[str]:
+    # No max_episode_steps: an episode lasts its task's duration in seconds, at any pilot rate, and
+    # the environment truncates it itself.
+    ids = [env_id(task, mapping) for task in TASKS]
+    for task, i in zip(TASKS, ids, strict=True):
+        gym.register(id=i, entry_point="teleop_env.env:TeleopEnv", kwargs={"task": task, "mapping": mapping})
+    return ids
 
-for _task, _cls in TASKS.items():
-    for _mapping in MAPPINGS:
-        gym.register(
-            id=env_id(_task, _mapping),
-            entry_point="teleop_env.env:TeleopEnv",
-            kwargs={"task": _task, "mapping": _mapping},
-            max_episode_steps=round(_cls.duration * PILOT_RATE),
-        )
 
-__all__ = ["ENV_IDS", "env_id"]
+ENV_IDS = [i for ids in zip(*(_register(m) for m in MAPPINGS), strict=True) for i in ids]
+"""The IDs of the built-in tasks and mappings, task-major (every mapping of Carry first)."""
+
+
+def register_mapping(cls: type[Mapping]) -> list[str]:
+    """Add a mapping defined outside this package: to ``MAPPINGS`` and as an ID per task. Returns
+    the new IDs. (Its kernels need no registration: defining the class makes them known.)"""
+    if not (isinstance(cls, type) and issubclass(cls, Mapping)) or "name" not in cls.__dict__:
+        raise TypeError(f"register_mapping takes a Mapping subclass with its own name, got {cls!r}")
+    if cls.name in MAPPINGS:
+        raise ValueError(f"a mapping named {cls.name!r} is already registered")
+    MAPPINGS[cls.name] = cls
+    return _register(cls.name)
+
+
+__all__ = ["ENV_IDS", "env_id", "register_mapping"]

@@ -1,10 +1,12 @@
 """TeleopEnv: the whole teleoperation loop of the paper as a Gymnasium environment; the pilot is the
 policy. Each pilot step runs, for every 1 ms substep: the pilot's body -> the mapping -> the robot's
-controller -> MuJoCo -> the haptic channel (shared/design/architecture.md)."""
+controller -> MuJoCo -> the haptic channel (docs/architecture.md); then, once per pilot step, the
+robot's contact sensing, the compensation trigger and the task's success and reward."""
 
 from __future__ import annotations
 
 import math
+import os
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -12,45 +14,41 @@ import mujoco
 import numpy as np
 from gymnasium.error import ResetNeeded
 
-from teleop_env.hmi import HapticChannel, HMICommand, PilotBody
-from teleop_env.loop import MJ_STEP, UNSTABLE_WARNINGS, pilot_step
+from teleop_env.hmi import CompensationTrigger, HapticChannel, HMICommand, PilotBody
+from teleop_env.loop import MJ_STEP, UNSTABLE_WARNINGS, LoopParts, StepSums, pilot_step
 from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
-from teleop_env.params import (
-    ControlParams,
-    G,
-    HMIParams,
-    MappingParams,
-    PilotParams,
-    RobotParams,
-    SceneParams,
-)
+from teleop_env.params import PARAMETER_GROUPS, G, HMIParams, PilotParams, Validated, resolve
+from teleop_env.robot.sensing import ContactSensing
 from teleop_env.robot.sim import RobotSim
-from teleop_env.spaces import OBSERVATION_FIELDS, action_fields, box_of, table
+from teleop_env.spaces import (
+    ENVIRONMENT_STATE_FIELDS,
+    OBSERVATION_FIELDS,
+    SIGNAL_FIELDS,
+    STEP_FIELDS,
+    action_fields,
+    box_of,
+    names,
+    table,
+)
 from teleop_env.tasks import TASKS
 
 WARNING_NAMES = tuple(
     mujoco.mjtWarning(k).name.removeprefix("mjWARN_") for k in range(mujoco.mjtWarning.mjNWARNING)
 )
-FALL_PITCH = math.radians(45.0)  # rad, |theta_R| beyond this is a fall (issue 3)
-REWARD_WEIGHTS = {
-    "progress": 10.0,  # per metre of distance to the goal closed
-    "success": 10.0,  # once, when the task succeeds
-    # Per step within the goal's tolerances: the hold before success pays as it builds up, so
-    # that holding still is learnt from partial holds, not from the rare complete one.
-    "hold": 0.2,
-    # Failures cost more than any progress can earn (a task's distance is at most about 3 m), so
-    # that throwing the robot or the object at the goal never pays.
-    "fall": -40.0,  # once, when the robot falls
-    "drop": -40.0,  # once, when the object touches the floor
-    "effort": -0.05,  # per step, times (F_HMI / F_max)^2: the pilot's effort
-}
+REWARD_TERMS = ("progress", "success", "hold", "fall", "drop", "effort")
+"""The reward's terms; each has its weight ``<term>_weight`` in :class:`~teleop_env.params.EpisodeParams`."""
+CAMERAS = ("tracking", "fpv")
+PAYLOAD_RANGE = (0.05, 6.0)  # kg: what the robot's arms and legs can hold (twice the paper's box)
 
 
 class TeleopEnv(gym.Env):
     """Placeholder; the full docstring is generated below from the field declarations."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": round(HMIParams().pilot_rate),
+    }
 
     def __init__(
         self,
@@ -58,23 +56,14 @@ class TeleopEnv(gym.Env):
         mapping: str = "DCM",
         *,
         payload_mass: float | tuple[float, float] | None = None,
-        mass_error: float = 0.0,
-        K_fb: float = 1.0,
-        F_max: float = 250.0,
-        beta_z: float = 0.5,
-        k_v: float = 4.3,
-        latency: float = 0.02,
-        pilot_rate: float = 50.0,
-        lean_limit_deg: float = 20.0,
+        lean_limit_deg: float | None = None,
         auto_trigger: bool = True,
+        duration: float | None = None,
         render_mode: str | None = None,
         width: int = 320,
         height: int = 240,
         camera: str = "tracking",
-        robot: RobotParams | None = None,
-        control: ControlParams | None = None,
-        pilot: PilotParams | None = None,
-        scene: SceneParams | None = None,
+        **params: Any,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"task must be one of {sorted(TASKS)}, got {task!r}")
@@ -82,44 +71,42 @@ class TeleopEnv(gym.Env):
             raise ValueError(f"mapping must be one of {sorted(MAPPINGS)}, got {mapping!r}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None, 'human' or 'rgb_array', got {render_mode!r}")
+        if camera not in CAMERAS:
+            raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+        for name, size in (("width", width), ("height", height)):
+            if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= 4096:
+                raise ValueError(f"{name} must be a whole number of pixels in [1, 4096], got {size!r}")
+        P = self._parameters(params, lean_limit_deg)
         self.task_name, self.mapping_name = task, mapping
         self.task = TASKS[task]()
-        scene = scene or SceneParams()
-        self._mass_range = self._payload_range(payload_mass, scene)
-        control = (control or ControlParams()).replace(mass_error=mass_error)
-        pilot = (pilot or PilotParams()).replace(lean_limit=math.radians(lean_limit_deg))
-        self.hmi_params = HMIParams(K_fb=K_fb, F_max=F_max, latency=latency, pilot_rate=pilot_rate)
-        self.mapping_params = MappingParams(beta_z=beta_z, k_v=k_v)
-        self.sim = RobotSim(robot, control, scene, **self.task.layout)
+        self.sim = RobotSim(P["robot"], P["control"], P["scene"], **self.task.layout)
         self.task.bind(self.sim)
-        self.robot_params, self.pilot_params = self.sim.robot, pilot
+        self.robot_params, self.pilot_params, self.hmi_params = P["robot"], P["pilot"], P["hmi"]
+        self.mapping_params, self.episode_params = P["mapping_params"], P["episode"]
+        self._mass_range = self._payload_range(payload_mass, self.task.object_mass(P["scene"]))
         dt = self.sim.model.opt.timestep
-        self.n_substeps = max(1, round(1.0 / (pilot_rate * dt)))
+        self.n_substeps = max(1, round(1.0 / (self.hmi_params.pilot_rate * dt)))
         self.dt = self.n_substeps * dt
+        self.duration = self._duration(duration)
+        self.max_episode_steps = round(self.duration / self.dt) if math.isfinite(self.duration) else None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
-        self.body = PilotBody(pilot, dt)
+        self.body = PilotBody(self.pilot_params, dt)
         self.haptics = HapticChannel(self.hmi_params, dt)
-        self.mapping = MAPPINGS[mapping](self.robot_params, pilot, self.mapping_params, dt)
-        self.auto_trigger = bool(auto_trigger)
-        self._action_fields = action_fields(pilot)
-        self.action_names = [f.name for f in self._action_fields]
-        self.observation_names = [f.name for f in OBSERVATION_FIELDS]
-        self.action_space = box_of(self._action_fields, normalised=True)
+        self.mapping = MAPPINGS[mapping](self.robot_params, self.pilot_params, self.mapping_params, dt)
+        self.trigger = CompensationTrigger(auto_trigger)
+        self.contacts = ContactSensing(self.sim, self.task.object_name)
+        self.action_fields = action_fields(self.pilot_params)
+        self.action_names = names(self.action_fields)
+        self.observation_names = names(OBSERVATION_FIELDS)
+        self.action_space = box_of(self.action_fields, normalised=True)
         self.observation_space = box_of(OBSERVATION_FIELDS)
-        self._a_low = np.array([f.low for f in self._action_fields])
-        self._a_span = np.array([f.high - f.low for f in self._action_fields])
+        self._a_low = np.array([f.low for f in self.action_fields])
+        self._a_span = np.array([f.high - f.low for f in self.action_fields])
         self.render_mode, self.camera = render_mode, camera
-        self.width, self.height = int(width), int(height)
+        self.width, self.height = width, height
         self._renderer = self._viewer = None
         self._hmi = HMICommand()
-        self._obj_geoms = self._geoms_of(self.task.object_name)
-        m = self.sim.model
-        self._pad_geoms = (m.geom("pad_left").id, m.geom("pad_right").id)
-        self._floor = m.geom("floor").id
-        self._torso_geoms = {m.geom("torso").id, m.geom("head").id}
-        robot = m.body_rootid[m.body("base").id]
-        self._robot_geoms = {g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == robot}
-        self._f6 = np.zeros(6)
+        self._sums = StepSums()
         self._episode_over = True
 
     # --- Gymnasium API ---------------------------------------------------------------------
@@ -133,11 +120,10 @@ class TeleopEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        rng = self.np_random
         sim, task = self.sim, self.task
-        mass = float(rng.uniform(*self._mass_range))
+        mass = float(self.np_random.uniform(*self._mass_range))
         self._set_object_mass(mass)
-        start = task.reset(rng, options)
+        start = task.reset(self.np_random, options)
         sim.reset(
             h_R=start.h_R,
             phi_1=start.phi_1,
@@ -162,13 +148,9 @@ class TeleopEnv(gym.Env):
         self.mapping.reset(ctl.state)
         self._F = self.haptics.reset(self.mapping.feedback(self.body, ctl.state, ctl))
         self._hmi = HMICommand(
-            p_H=0.0,
-            h_H_target=self.body.h_H,
-            phi_1=start.phi_1,
-            phi_2=start.phi_2,
-            grip=self.body.grip,
+            p_H=0.0, h_H_target=self.body.h_H, phi_1=start.phi_1, phi_2=start.phi_2, grip=self.body.grip
         )
-        self._comp_latched = self._compensate = start.hold
+        self.trigger.reset(start.hold)
         self._grasped = start.hold
         self._steps = 0
         self._unstable_count = self._warnings()[0]
@@ -179,87 +161,54 @@ class TeleopEnv(gym.Env):
         self._log = EpisodeLog(self.dt)
         self._episode_over = False
         self._fell = self._dropped = False
-        obs = self._observation()
-        return obs, self._info({name: 0.0 for name in REWARD_WEIGHTS}, clipped=0)
+        signals = self._signals()
+        return self._observation(signals), self._info(signals, dict.fromkeys(REWARD_TERMS, 0.0), clipped=0)
 
     def step(self, action):
         if self._episode_over:
             raise ResetNeeded("step() called on a finished episode: call reset() first")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (len(self.action_names),):
-            raise ValueError(f"action must have shape ({len(self.action_names)},), got {np.shape(action)}")
-        if not np.isfinite(a).all():
-            raise ValueError(f"action has non-finite entries: {a.tolist()}")
-        clipped = int(np.count_nonzero(np.abs(a) > 1.0))
-        self._clipped_total += clipped
-        phys = self._a_low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * self._a_span
-        hmi = self._hmi
-        hmi.p_H, hmi.h_H_target, hmi.phi_1, hmi.phi_2, hmi.grip = (float(v) for v in phys[:5])
-        hmi.trigger_right, hmi.trigger_left = bool(phys[5] > 0.5), bool(phys[6] > 0.5)
-        self._update_compensation(hmi)
-
-        acc = np.zeros(5)
-        self._substeps(acc)
+        clipped = self._command(action)
+        sums = self._run_substeps()
         sim, body, state = self.sim, self.body, self.sim.controller.state
-        m, d = sim.model, sim.data
-        F_peak, F_sq, F_abs, n_limit, n_sat = acc.tolist()
-        n = self.n_substeps
         self._steps += 1
 
         # A blow-up: NaNs, or MuJoCo's own reset after a bad acceleration (reported, not ignored).
         count, warnings = self._warnings()
-        finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
+        finite = np.isfinite(sim.data.qpos).all() and np.isfinite(sim.data.qvel).all()
         unstable = count != self._unstable_count or not finite
         self._unstable_count = count
         if unstable:
-            mujoco.mj_resetData(m, d)  # never hand NaNs to the pilot
-        self._grasped, torso_down, obj_down = self._contact_events()
-        self._measure_carried()
-        tipped = abs(state.theta_R) > FALL_PITCH
+            mujoco.mj_resetData(sim.model, sim.data)  # never hand NaNs to the pilot
+        self._grasped, torso_down, obj_down = self.contacts.events(body.grip)
+        if not self.mapping.payload_in_setpoint:  # the weight on the hands reaches the pilot
+            self.contacts.update_carried(self.dt)
+        tipped = abs(state.theta_R) > self.episode_params.fall_pitch
         self._fell = self._fell or unstable or tipped or torso_down
         self._dropped = self._dropped or obj_down
-        t = self._steps * self.dt
         holding = self.task.satisfied(self._grasped) and not (self._fell or self._dropped)
-        if holding:
-            if self._success_since is None:
-                self._success_since = t
-            if t - self._success_since >= self.task.success_hold - 1e-9 and self._success_time is None:
-                self._success_time = t
-        else:
-            self._success_since = None
-        success = self._success_time is not None
+        success = self._update_success(self._steps * self.dt, holding)
 
-        dist = self.task.distance()
-        terms = {
-            "progress": REWARD_WEIGHTS["progress"] * (self._dist - dist),
-            "success": REWARD_WEIGHTS["success"] * success,
-            "hold": REWARD_WEIGHTS["hold"] * holding,
-            "fall": REWARD_WEIGHTS["fall"] * self._fell,
-            "drop": REWARD_WEIGHTS["drop"] * self._dropped,
-            "effort": REWARD_WEIGHTS["effort"] * (F_sq / n) / self.hmi_params.F_max**2,
-        }
-        self._dist = dist
+        n = self.n_substeps
+        terms = self._reward_terms(success, holding, sums.F_sq / n)
         reward = float(sum(terms.values()))
         terminated = bool(success or self._fell or self._dropped)
-
-        xi_R, xi_R_star = self._dcm()
+        signals = self._signals()
         self._log.append(
-            dcm_error=xi_R - xi_R_star - body.xi_H,
+            dcm_error=signals["xi_R"] - signals["xi_R_star"] - signals["xi_H"],
             theta_H=body.theta_H,
             theta_R=state.theta_R,
-            F_peak=F_peak,
-            F_sq=F_sq / n,
-            F_abs=F_abs / n,
-            at_limit=n_limit / n,
-            saturated=n_sat / n,
+            F_peak=sums.F_peak,
+            F_sq=sums.F_sq / n,
+            F_abs=sums.F_abs / n,
+            at_limit=sums.n_limit / n,
+            saturated=sums.n_sat / n,
         )
-        obs = self._observation()
-        info = self._info(terms, clipped=clipped, unstable=unstable, warnings=warnings)
-        truncated = False
+        info = self._info(signals, terms, clipped=clipped, unstable=unstable, warnings=warnings)
+        truncated = self.max_episode_steps is not None and self._steps >= self.max_episode_steps
         if terminated:
-            self._episode_over = True
             info["episode_metrics"] = self.episode_metrics()
-        return obs, reward, terminated, truncated, info
+        self._episode_over = terminated or truncated
+        return self._observation(signals), reward, terminated, truncated, info
 
     def episode_metrics(self) -> dict[str, float]:
         """The metrics of the episode so far (``metrics.METRIC_NAMES``)."""
@@ -272,6 +221,14 @@ class TeleopEnv(gym.Env):
             placement_error=self.task.placement_error(),
         )
 
+    def environment_state(self) -> np.ndarray:
+        """Where the object and its target are (``spaces.ENVIRONMENT_STATE_FIELDS``), float32."""
+        d, obj = self.sim.data, self.task.obj_id
+        tdx, tdz = self.task.target_vector()
+        values = dict(zip(names(ENVIRONMENT_STATE_FIELDS)[:7], [*d.xpos[obj], *d.xquat[obj]], strict=True))
+        values.update(target_dx=tdx, target_dz=tdz)
+        return np.array([values[f.name] for f in ENVIRONMENT_STATE_FIELDS], dtype=np.float32)
+
     def render(self):
         if self.render_mode == "rgb_array":
             if self._renderer is None:
@@ -280,6 +237,9 @@ class TeleopEnv(gym.Env):
             return self._renderer.render()
         if self.render_mode == "human":
             if self._viewer is None:
+                if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+                    # GLFW would end the whole process; this can be caught.
+                    raise RuntimeError("render_mode='human' needs a display: DISPLAY is not set")
                 from mujoco import viewer
 
                 self._viewer = viewer.launch_passive(self.sim.model, self.sim.data)
@@ -294,45 +254,108 @@ class TeleopEnv(gym.Env):
             self._viewer.close()
             self._viewer = None
 
-    # --- internals -------------------------------------------------------------------------
+    # --- construction ----------------------------------------------------------------------
     @staticmethod
-    def _payload_range(payload_mass, scene: SceneParams) -> tuple[float, float]:
+    def _parameters(params: dict[str, Any], lean_limit_deg: float | None) -> dict[str, Validated]:
+        """The parameter objects from the keywords: objects by group name, fields by their own."""
+        given = {k: params.pop(k) for k in list(params) if k in PARAMETER_GROUPS}
+        if lean_limit_deg is not None:
+            if "lean_limit" in params:
+                raise ValueError("give lean_limit (rad) or lean_limit_deg, not both")
+            if isinstance(lean_limit_deg, bool) or not isinstance(lean_limit_deg, int | float):
+                raise ValueError(f"lean_limit_deg must be a number, got {lean_limit_deg!r}")
+            params["lean_limit"] = math.radians(lean_limit_deg)
+        return resolve(given, params)
+
+    @staticmethod
+    def _payload_range(payload_mass, default: float) -> tuple[float, float]:
         if payload_mass is None:
-            return (scene.box_mass, scene.box_mass)
+            return (default, default)
         lo, hi = (payload_mass, payload_mass) if np.isscalar(payload_mass) else payload_mass
         for v in (lo, hi):
-            if not (isinstance(v, int | float) and math.isfinite(v) and 0.05 <= v <= 6.0):
-                raise ValueError(f"payload_mass must lie in [0.05, 6] kg, got {payload_mass!r}")
+            if not (isinstance(v, int | float) and math.isfinite(v) and PAYLOAD_RANGE[0] <= v <= PAYLOAD_RANGE[1]):
+                raise ValueError(f"payload_mass must lie in {list(PAYLOAD_RANGE)} kg, got {payload_mass!r}")
         if lo > hi:
             raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
         return (float(lo), float(hi))
 
-    def _substeps(self, acc: np.ndarray) -> int:
-        """The pilot step's 1 ms substeps, compiled (``teleop_env.loop``): updates ``self._F`` and
-        adds the step's haptic and limit sums to ``acc``; returns the substeps completed (fewer
-        than ``n_substeps`` after a blow-up)."""
+    def _duration(self, duration: float | None) -> float:
+        """Episode length in s: the task's unless given (``math.inf``: no limit)."""
+        if duration is None:
+            return float(self.task.duration)
+        if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration > 0:
+            raise ValueError(f"duration must be a positive number of seconds (or math.inf), got {duration!r}")
+        return float(duration)
+
+    # --- one pilot step --------------------------------------------------------------------
+    def _command(self, action) -> int:
+        """Check and de-normalise the action into the HMI command; returns the entries clipped."""
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (len(self.action_names),):
+            raise ValueError(f"action must have shape ({len(self.action_names)},), got {np.shape(action)}")
+        if not np.isfinite(a).all():
+            raise ValueError(f"action has non-finite entries: {a.tolist()}")
+        clipped = int(np.count_nonzero(np.abs(a) > 1.0))
+        self._clipped_total += clipped
+        phys = dict(zip(self.action_names, self._a_low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * self._a_span,
+                        strict=True))  # fmt: skip
+        hmi = self._hmi
+        hmi.p_H, hmi.h_H_target, hmi.phi_1, hmi.phi_2, hmi.grip = (
+            float(phys[k]) for k in ("p_H", "h_H", "phi_1", "phi_2", "grip")
+        )
+        hmi.trigger_right, hmi.trigger_left = bool(phys["trigger_right"] > 0.5), bool(phys["trigger_left"] > 0.5)
+        self.trigger.update(self._grasped, hmi.grip, hmi.trigger_left)
+        return clipped
+
+    def _run_substeps(self) -> StepSums:
+        """The pilot step's 1 ms substeps, compiled (``teleop_env.loop``): updates the force the
+        pilot feels and returns the step's sums (fewer substeps run after a blow-up)."""
         sim, haptics, ctl = self.sim, self.haptics, self.sim.controller
         m, d = sim.model, sim.data
-        parts = (
-            self.body.array,
-            self._hmi.array,
-            self.mapping.array,
-            ctl.state.array,
-            sim.command.array,
-            ctl.array,
-            ctl.schedule.table,
-            haptics.array,
-            haptics.buffer,
-            d.sensordata,
-            d.ctrl,
-            acc,
-            self._compensate,
-            self.payload_mass,
+        sums = self._sums
+        sums.array[0] = np.zeros((), sums.dtype)
+        parts = LoopParts(
+            body=self.body.array,
+            hmi=self._hmi.array,
+            mapping=self.mapping.array,
+            robot_state=ctl.state.array,
+            command=sim.command.array,
+            controller=ctl.array,
+            gains=ctl.schedule.table,
+            channel=haptics.array,
+            delay_line=haptics.buffer,
+            sensordata=d.sensordata,
+            ctrl=d.ctrl,
+            sums=sums.array,
+            compensate=self.trigger.on,
+            payload_mass=self.payload_mass,
         )
-        self._F, done = pilot_step(
-            MJ_STEP, m._address, d._address, d.warning.number, self.n_substeps, parts, self._F
-        )
-        return done
+        self._F, _ = pilot_step(MJ_STEP, m._address, d._address, d.warning.number, self.n_substeps, parts, self._F)
+        return sums
+
+    def _update_success(self, t: float, holding: bool) -> bool:
+        """Success once the task's condition has held for its ``success_hold`` seconds."""
+        if holding:
+            if self._success_since is None:
+                self._success_since = t
+            if t - self._success_since >= self.task.success_hold - 1e-9 and self._success_time is None:
+                self._success_time = t
+        else:
+            self._success_since = None
+        return self._success_time is not None
+
+    def _reward_terms(self, success: bool, holding: bool, F_sq_mean: float) -> dict[str, float]:
+        e, dist = self.episode_params, self.task.distance()
+        terms = {
+            "progress": e.progress_weight * (self._dist - dist),
+            "success": e.success_weight * success,
+            "hold": e.hold_weight * holding,
+            "fall": e.fall_weight * self._fell,
+            "drop": e.drop_weight * self._dropped,
+            "effort": e.effort_weight * F_sq_mean / self.hmi_params.F_max**2,
+        }
+        self._dist = dist
+        return terms
 
     def _warnings(self) -> tuple[int, dict[str, int]]:
         """(How many times MuJoCo has found NaN or huge positions, velocities or accelerations,
@@ -356,139 +379,70 @@ class TeleopEnv(gym.Env):
         h_H = p.h_H_nom + (h_R - r.h_R_nom) * p.h_H_nom / (self.mapping_params.beta_z * r.h_R_nom)
         return min(max(h_H, p.h_H_min), p.h_H_max)
 
-    def _geoms_of(self, body_name: str) -> set[int]:
-        m = self.sim.model
-        b = m.body(body_name).id
-        return {g for g in range(m.ngeom) if m.geom_bodyid[g] == b}
-
-    def _contact_events(self) -> tuple[bool, bool, bool]:
-        """One pass over the contacts: (both pads squeeze the object while the grip is closed,
-        the torso or head touches the floor, the object touches the floor)."""
-        d, floor, obj, torso = self.sim.data, self._floor, self._obj_geoms, self._torso_geoms
-        pads: set[int] = set()
-        torso_down = obj_down = False
-        for g1, g2 in d.contact.geom.tolist():
-            for a, b in ((g1, g2), (g2, g1)):
-                if a in self._pad_geoms and b in obj:
-                    pads.add(a)
-                elif a == floor:
-                    torso_down = torso_down or b in torso
-                    obj_down = obj_down or b in obj
-        return self.body.grip >= 0.5 and len(pads) == 2, torso_down, obj_down
-
-    def _measure_carried(self) -> None:
-        """Update the controller's ``carried`` (kg): the weight on the hands, low-passed, measured
-        once per pilot step, for the mappings that leave the payload to the pilot (Manual's
-        haptics and legs; the others never read it)."""
-        if self.mapping.payload_in_setpoint:
-            return
-        ctl = self.sim.controller
-        gain = min(1.0, self.dt / self.sim.control.load_tau)
-        ctl.carried += gain * (self._carried_load() / G - ctl.carried)
-
-    def _carried_load(self) -> float:
-        """The upward force the robot exerts on the object now, N: MuJoCo's contact forces between
-        the robot's geoms and the object's (the force on geom2 of a contact is +frame^T f), as force
-        sensing at the hands would give it (every robot-object contact counts)."""
-        m, d, obj, robot = self.sim.model, self.sim.data, self._obj_geoms, self._robot_geoms
-        f6 = self._f6
-        total = 0.0
-        for i, (g1, g2) in enumerate(d.contact.geom.tolist()):
-            if g2 in obj and g1 in robot:
-                sign = 1.0
-            elif g1 in obj and g2 in robot:
-                sign = -1.0
-            else:
-                continue
-            mujoco.mj_contactForce(m, d, i, f6)
-            frame = d.contact.frame[i]
-            total += sign * (frame[2] * f6[0] + frame[5] * f6[1] + frame[8] * f6[2])
-        return total
-
-    def _update_compensation(self, hmi: HMICommand) -> None:
-        """Left trigger, or (auto_trigger) latched on at a grasp and off when the grip opens."""
-        if self.auto_trigger:
-            if self._grasped:
-                self._comp_latched = True
-            if hmi.grip < 0.5:
-                self._comp_latched = False
-            self._compensate = self._comp_latched or hmi.trigger_left
-        else:
-            self._compensate = hmi.trigger_left
-
-    def _dcm(self) -> tuple[float, float]:
-        ctl = self.sim.controller
-        s = ctl.state
-        omega_R = math.sqrt(G / s.h_R)
-        return s.theta_R + s.theta_R_dot / omega_R, ctl.theta_eq + ctl.theta_eq_dot / omega_R
-
-    def _observation(self) -> np.ndarray:
-        b, s, ctl = self.body, self.sim.controller.state, self.sim.controller
-        obj = self.task.object_position()
-        hands = self.sim.hands_centre()
-        tdx, tdz = self.task.target_vector()
-        return np.array(
-            [
-                b.theta_H,
-                b.theta_H_dot,
-                b.p_H,
-                b.h_H,
-                b.phi_1,
-                b.phi_2,
-                b.grip,
-                self._F,
-                float(b.at_limit),
-                s.theta_R,
-                s.theta_R_dot,
-                s.x_R_dot,
-                s.h_R,
-                obj[0] - hands[0],
-                obj[2] - hands[2],
-                tdx,
-                tdz,
-                float(self._grasped),
-                ctl.alpha,
-                self.mapping.dcm_weight,
-            ],
-            dtype=np.float32,
-        )
-
-    def _info(self, terms: dict[str, float], clipped: int, unstable: bool = False,
-              warnings: dict[str, int] | None = None) -> dict[str, Any]:  # fmt: skip
+    # --- what the pilot perceives and what info reports ------------------------------------
+    def _signals(self) -> dict[str, Any]:
+        """Every signal of ``spaces.SIGNAL_FIELDS`` now, by name."""
         b, ctl, cmd = self.body, self.sim.controller, self.sim.command
         s = ctl.state
-        xi_R, xi_R_star = self._dcm()
+        omega_R = math.sqrt(G / s.h_R)
+        obj, hands = self.task.object_position(), self.sim.hands_centre()
+        tdx, tdz = self.task.target_vector()
         return {
-            "sim_unstable": unstable,
-            "mujoco_warnings": warnings or {},  # MuJoCo's counts since the reset, by kind (BADQACC, ...)
             "time": self._steps * self.dt,
             "theta_H": b.theta_H,
             "theta_H_dot": b.theta_H_dot,
             "xi_H": b.xi_H,
             "p_H": b.p_H,
             "h_H": b.h_H,
+            "phi_1_H": b.phi_1,
+            "phi_2_H": b.phi_2,
+            "grip_H": b.grip,
+            "lean_at_limit": bool(b.at_limit),
+            "F_hmi": self._F,
             "theta_R": s.theta_R,
             "theta_R_dot": s.theta_R_dot,
-            "xi_R": xi_R,
-            "theta_star": ctl.theta_eq,
-            "xi_R_star": xi_R_star,
+            "xi_R": s.theta_R + s.theta_R_dot / omega_R,
+            "theta_star": ctl.theta_star,
+            "theta_eq": ctl.theta_eq,
+            "xi_R_star": ctl.theta_eq + ctl.theta_eq_dot / omega_R,
             "x_R": s.x_R,
             "x_R_dot": s.x_R_dot,
             "h_R": s.h_R,
             "h_R_des": cmd.h_des,
-            "F_hmi": self._F,
             "F_ff": cmd.F_ff,
+            "hand_obj_dx": obj[0] - hands[0],
+            "hand_obj_dz": obj[2] - hands[2],
+            "obj_target_dx": tdx,
+            "obj_target_dz": tdz,
             "grasped": self._grasped,
             "compensation": ctl.alpha,
+            "dcm_weight": self.mapping.dcm_weight,
             "payload_mass": self.payload_mass,
             "is_success": self._success_time is not None,
             "fell": self._fell,
             "dropped": self._dropped,
-            "lean_at_limit": bool(b.at_limit),
+        }
+
+    def _observation(self, signals: dict[str, Any]) -> np.ndarray:
+        return np.array([signals[name] for name in self.observation_names], dtype=np.float32)
+
+    def _info(self, signals: dict[str, Any], terms: dict[str, float], clipped: int, unstable: bool = False,
+              warnings: dict[str, int] | None = None) -> dict[str, Any]:  # fmt: skip
+        return {
+            **signals,
+            "sim_unstable": unstable,
+            "mujoco_warnings": warnings or {},
             "actions_clipped": clipped,
             "actions_clipped_total": self._clipped_total,
             "reward_terms": terms,
         }
+
+
+def _weights() -> str:
+    from teleop_env.params import EpisodeParams
+
+    e = EpisodeParams()
+    return ", ".join(f"{t} {getattr(e, f'{t}_weight')}" for t in REWARD_TERMS)
 
 
 TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is the policy.
@@ -497,10 +451,12 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
         The pilot stands in the HMI (a fixed-base inverted pendulum driven by their centre of
         pressure and pushed by the haptic force F_HMI), squats, moves their arms and squeezes.
         One mapping per ID turns that into the robot's reference: ``Velocity`` (lean -> base
-        speed), ``DCM`` (DCM dynamic similarity with the payload setpoint theta*, Eqs. 11-13) or
-        ``Manual`` (DCM with theta* = 0; the payload moment is fed back to the pilot). The robot's
-        gain-scheduled LQR balances it at 1 kHz in MuJoCo. Each pilot step (``dt``, default 20 ms)
-        runs ``n_substeps`` 1 ms steps of pilot body -> mapping -> controller -> MuJoCo -> haptics.
+        speed), ``DCM`` (DCM dynamic similarity with the payload setpoint theta*, Eqs. 11-13),
+        ``Manual`` (DCM with a theta* that leaves the payload out; its moment is fed back to the
+        pilot) or ``Hybrid`` (the right trigger switches between Velocity and DCM, bumplessly).
+        The robot's gain-scheduled LQR balances it at 1 kHz in MuJoCo. Each pilot step (``dt``,
+        default 20 ms) runs ``n_substeps`` 1 ms steps of pilot body -> mapping -> controller ->
+        MuJoCo -> haptics (docs/architecture.md).
 
     Action space: ``Box(-1, 1, (7,))``, de-normalised affinely to the ranges below
 {table(action_fields(PilotParams()), normalised=True)}
@@ -508,30 +464,40 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
     Observation space: ``Box((20,))`` in SI units, what the pilot perceives
 {table(OBSERVATION_FIELDS)}
 
-    Rewards (``info["reward_terms"]``, their sum is the reward)
-        progress  {REWARD_WEIGHTS["progress"]} per metre of the task's distance to its goal closed
-        success   {REWARD_WEIGHTS["success"]} once when the task succeeds
-        hold      {REWARD_WEIGHTS["hold"]} per step within the goal's tolerances (the hold before success)
-        fall      {REWARD_WEIGHTS["fall"]} when the robot falls (|theta_R| > 45 deg or torso on the floor)
-        drop      {REWARD_WEIGHTS["drop"]} when the object touches the floor
-        effort    {REWARD_WEIGHTS["effort"]} x mean (F_HMI / F_max)^2 over the step: the pilot's effort
+    Info: these signals at every step, in SI units
+{table(SIGNAL_FIELDS)}
+    and
+{table(STEP_FIELDS)}
+
+    Rewards (``info["reward_terms"]``, their sum is the reward; weights ``<term>_weight``)
+        progress  per metre of the task's distance to its goal closed
+        success   once when the task succeeds
+        hold      per step within the goal's tolerances (the hold before success)
+        fall      when the robot falls (|theta_R| > fall_pitch, or the torso on the floor)
+        drop      when the object touches the floor
+        effort    times mean (F_HMI / F_max)^2 over the step: the pilot's effort
+        Default weights: {_weights()}.
 
     Starting state
         Drawn by the task from the seed: the start position, the object's pose within a few cm,
         the target, and (``payload_mass=(low, high)``) the payload mass. The pilot starts
-        synchronised with the robot.
+        synchronised with the robot. A zero action is not neutral: the pilot's body is an
+        inverted pendulum, and a pilot must move its centre of pressure to stand.
 
     Episode end
-        Terminated on success, fall or drop; truncated by the registration's TimeLimit.
+        Terminated on success, fall or drop; truncated after ``duration`` seconds (the task's:
+        Carry 30 s, BoxLift 120 s, BarbellLift 60 s), at any ``pilot_rate``.
         ``info["episode_metrics"]`` holds the metrics of ``teleop_env.metrics`` at termination
         (call ``env.unwrapped.episode_metrics()`` after a truncation).
 
     Arguments
-        task, mapping; payload_mass (kg or (low, high)), mass_error (relative error of the known
-        mass), K_fb, F_max (N), beta_z, k_v ((m/s)/rad), latency (s), pilot_rate (Hz),
-        lean_limit_deg, auto_trigger (the environment pulls the compensation trigger at a grasp),
-        render_mode, width, height, camera ("tracking" or "fpv"), and the parameter dataclasses
-        robot, control, pilot, scene of ``teleop_env.params``.
+        task, mapping; payload_mass (kg, or (low, high) drawn per episode), lean_limit_deg,
+        auto_trigger (the environment pulls the compensation trigger at a grasp), duration (s),
+        render_mode, width, height, camera ({", ".join(CAMERAS)}); the parameter objects
+        {", ".join(f"{k} ({c.__name__})" for k, c in PARAMETER_GROUPS.items())} of
+        ``teleop_env.params``; and any field of those as a keyword of its own (K_fb, F_max,
+        beta_z, k_v, latency, pilot_rate, mass_error, box_mass, progress_weight, ...). A keyword
+        that disagrees with a parameter object given with it raises ``ValueError``.
 
     Version history
         v0: first release.

@@ -10,6 +10,7 @@ the loop costs a fraction of the physics instead of more than the physics (issue
 from __future__ import annotations
 
 import ctypes
+from collections import namedtuple
 
 import mujoco
 import mujoco._functions
@@ -17,12 +18,8 @@ import numba
 
 from teleop_env.hmi.body import step_body
 from teleop_env.hmi.haptics import push_force
-from teleop_env.mappings.base import DCM, HYBRID, MANUAL, VELOCITY, retarget
-from teleop_env.mappings.dcm import dcm_feedback, dcm_locomotion
-from teleop_env.mappings.hybrid import hybrid_feedback, hybrid_locomotion, hybrid_switch
-from teleop_env.mappings.manual import manual_feedback
-from teleop_env.mappings.velocity import velocity_locomotion
-from teleop_env.records import jit
+from teleop_env.mappings.base import feedback, locomotion, retarget, switch
+from teleop_env.records import Record, jit
 from teleop_env.robot.controller import control
 
 # The bindings' extension module resolves the symbol in the very libmujoco it is linked against;
@@ -40,50 +37,62 @@ UNSTABLE_WARNINGS = (
     int(mujoco.mjtWarning.mjWARN_BADQVEL),
     int(mujoco.mjtWarning.mjWARN_BADQACC),
 )  # MuJoCo resets the state after these: a numerical blow-up
-F_PEAK, F_SQ, F_ABS, N_LIMIT, N_SAT = range(5)  # the sums a pilot step keeps in ``acc``
+
+
+class StepSums(Record):
+    """What a pilot step's substeps add up, for the metrics and the effort reward."""
+
+    F_peak: float = 0.0  # N, the largest |F_HMI|
+    F_sq: float = 0.0  # N^2, the sum of F_HMI^2
+    F_abs: float = 0.0  # N, the sum of |F_HMI|
+    n_limit: float = 0.0  # substeps with the pilot's lean against the workspace stop
+    n_sat: float = 0.0  # substeps with a wheel torque saturated
+
+
+LoopParts = namedtuple(
+    "LoopParts",
+    (
+        "body",  # PilotBody.array
+        "hmi",  # HMICommand.array
+        "mapping",  # the mapping's record array
+        "robot_state",  # RobotState.array
+        "command",  # RobotCommand.array
+        "controller",  # WholeBodyController.array
+        "gains",  # GainSchedule.table
+        "channel",  # HapticChannel.array
+        "delay_line",  # HapticChannel.buffer
+        "sensordata",  # MuJoCo's data.sensordata
+        "ctrl",  # MuJoCo's data.ctrl
+        "sums",  # StepSums.array
+        "compensate",  # bool: payload compensation on
+        "payload_mass",  # kg, the object's mass as known before the grasp
+    ),
+)
+"""What the loop reads and writes, by name."""
 
 
 @jit
 def tick(parts, F: float, feel: bool, act: bool) -> float:
     """One substep boundary: with ``feel``, the haptic force after the physics step just taken
-    (added to ``acc``); with ``act``, the next step's pilot body, mapping and controller (writes
-    ``ctrl``). ``parts`` is the tuple (the records' arrays of the pilot's body, the HMI command,
-    the mapping, the robot's state estimate, the robot command and the controller; the gain
-    table; the haptic channel's array and delay line; MuJoCo's ``sensordata`` and ``ctrl``; the
-    step's sums ``acc``; compensation on; the payload mass in kg). Returns the force the pilot
-    feels now (N)."""
-    (body, hmi, mapping, robot_state, command, controller, table, channel, buffer, sensordata,
-     ctrl, acc, compensate, payload_mass) = parts  # fmt: skip
-    b, m, s, k = body[0], mapping[0], robot_state[0], controller[0]
+    (added to the step's sums); with ``act``, the next step's pilot body, mapping and controller
+    (writes ``ctrl``). ``parts`` is a :data:`LoopParts`. Returns the force the pilot feels now (N)."""
+    b, m, s, k = parts.body[0], parts.mapping[0], parts.robot_state[0], parts.controller[0]
     if feel:
-        if m.kind == VELOCITY:
-            F_fb = 0.0
-        elif m.kind == DCM:
-            F_fb = dcm_feedback(m, b, s, k)
-        elif m.kind == MANUAL:
-            F_fb = manual_feedback(m, b, s, k)
-        else:
-            F_fb = hybrid_feedback(m, b, s, k)
-        F = push_force(channel, buffer, F_fb)
+        F = push_force(parts.channel, parts.delay_line, feedback(m, b, s, k))
+        sums = parts.sums[0]
         aF = abs(F)
-        acc[F_PEAK] = max(acc[F_PEAK], aF)
-        acc[F_SQ] += F * F
-        acc[F_ABS] += aF
-        acc[N_LIMIT] += b.at_limit
-        acc[N_SAT] += k.wheel_saturated
+        sums.F_peak = max(sums.F_peak, aF)
+        sums.F_sq += F * F
+        sums.F_abs += aF
+        sums.n_limit += b.at_limit
+        sums.n_sat += k.wheel_saturated
     if act:
-        step_body(body, hmi, F)
-        c = command[0]
-        if m.kind == HYBRID:
-            hybrid_switch(m, hmi[0], s)
-        retarget(m, b, c, compensate, payload_mass)
-        if m.kind == VELOCITY:
-            velocity_locomotion(m, b, s, c)
-        elif m.kind == HYBRID:
-            hybrid_locomotion(m, b, s, c)
-        else:
-            dcm_locomotion(m, b, s, c)
-        control(controller, robot_state, command, table, sensordata, ctrl)
+        step_body(parts.body, parts.hmi, F)
+        c = parts.command[0]
+        switch(m, parts.hmi[0], s)
+        retarget(m, b, c, parts.compensate, parts.payload_mass)
+        locomotion(m, b, s, c)
+        control(parts.controller, parts.robot_state, parts.command, parts.gains, parts.sensordata, parts.ctrl)
     return F
 
 

@@ -20,9 +20,12 @@ from typing import Any
 G = 9.81  # m/s^2, standard gravity
 
 
-def param(default: Any, unit: str, source: str, lo: float | None = None, hi: float | None = None):
-    """A dataclass field with its unit, its source and the closed range it must lie in."""
-    return field(default=default, metadata={"unit": unit, "source": source, "lo": lo, "hi": hi})
+def param(default: Any, unit: str, source: str, lo: float | None = None, hi: float | None = None,
+          any_length: bool = False):  # fmt: skip
+    """A dataclass field with its unit, its source and the closed range it must lie in (a tuple's
+    length is its default's unless ``any_length``)."""
+    meta = {"unit": unit, "source": source, "lo": lo, "hi": hi, "any_length": any_length}
+    return field(default=default, metadata=meta)
 
 
 def _check_number(owner: str, name: str, value: Any, lo: float | None, hi: float | None) -> None:
@@ -44,10 +47,13 @@ class Validated:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
-            if isinstance(value, tuple):
+            if isinstance(f.default, tuple):
+                fixed = not f.metadata.get("any_length")
+                if not isinstance(value, tuple) or (fixed and len(value) != len(f.default)):
+                    raise ValueError(f"{owner}.{f.name} must be a tuple of {len(f.default)}, got {value!r}")
                 for i, v in enumerate(value):
                     _check_number(owner, f"{f.name}[{i}]", v, lo, hi)
-            elif isinstance(value, int | float):
+            else:  # every other field is a number: None or a string is refused by name
                 _check_number(owner, f.name, value, lo, hi)
         self.validate()
 
@@ -189,6 +195,7 @@ class ControlParams(Validated):
         "m",
         "S: covers h_R_min..h_R_max with margin (Eq. 6)",
         lo=0.05,
+        any_length=True,
     )
     yaw_kp: float = param(1.5, "N m/rad", "model.md §3: heading PD", lo=0.0)
     yaw_kd: float = param(0.3, "N m s/rad", "model.md §3: heading PD", lo=0.0)
@@ -363,3 +370,77 @@ class MappingParams(Validated):
     v_max: float = param(1.5, "m/s", "L: saturation of the velocity mapping", lo=0.0)
     v_tau: float = param(0.25, "s", "S: low-pass of the velocity mapping", lo=1e-3)
     F_ff_star: float = param(0.0, "-", "P: passive reference model, F_ff* = 0 (pilots preferred it)")
+    switch_time: float = param(
+        0.5, "s", "S: Hybrid's bumpless transfer between Velocity and DCM takes this long", lo=1e-3
+    )
+
+
+@dataclass(frozen=True)
+class EpisodeParams(Validated):
+    """How an episode is scored and when it ends (the reward terms of ``TeleopEnv``)."""
+
+    fall_pitch: float = param(
+        math.radians(45.0), "rad", "S: |theta_R| beyond this is a fall, far past any recoverable lean", lo=0.1
+    )
+    progress_weight: float = param(10.0, "1/m", "S: per metre of the task's distance to its goal closed")
+    success_weight: float = param(10.0, "-", "S: once, when the task succeeds")
+    hold_weight: float = param(
+        0.2,
+        "-",
+        "S: per step within the goal's tolerances: the hold before success pays as it builds up, so "
+        "that holding still is learnt from partial holds, not from the rare complete one",
+    )
+    fall_weight: float = param(
+        -40.0,
+        "-",
+        "S: once, when the robot falls; more than any progress earns (a task spans at most ~3 m), so "
+        "that throwing the robot or the object at the goal never pays",
+    )
+    drop_weight: float = param(-40.0, "-", "S: once, when the object touches the floor (as fall_weight)")
+    effort_weight: float = param(-0.05, "-", "S: per step, times (F_HMI / F_max)^2: the pilot's effort")
+
+
+PARAMETER_GROUPS: dict[str, type[Validated]] = {
+    "robot": RobotParams,
+    "control": ControlParams,
+    "scene": SceneParams,
+    "pilot": PilotParams,
+    "hmi": HMIParams,
+    "mapping_params": MappingParams,
+    "episode": EpisodeParams,
+}
+"""The environment's parameter objects, by the keyword that takes each (``TeleopEnv(robot=...)``)."""
+
+FIELD_GROUP: dict[str, str] = {
+    f.name: group for group, cls in PARAMETER_GROUPS.items() for f in dataclasses.fields(cls)
+}
+"""Which group each parameter field belongs to: every field is also a keyword of its own."""
+assert len(FIELD_GROUP) == sum(len(dataclasses.fields(c)) for c in PARAMETER_GROUPS.values()), (
+    "two parameter groups share a field name: a keyword could not tell them apart"
+)
+
+
+def resolve(given: dict[str, Validated | None], fields: dict[str, Any]) -> dict[str, Validated]:
+    """Every group's parameter object: the one given (or the defaults) with the keyword ``fields``
+    applied. A field set both in a given object and as a keyword, to different values, raises
+    ``ValueError`` naming both; an unknown keyword raises ``TypeError`` naming it."""
+    unknown = sorted(set(fields) - set(FIELD_GROUP))
+    if unknown:
+        raise TypeError(f"unknown parameter(s) {unknown}; every field of {list(PARAMETER_GROUPS)} is one")
+    out = {}
+    for group, cls in PARAMETER_GROUPS.items():
+        obj = given.get(group)
+        if obj is not None and not isinstance(obj, cls):
+            raise TypeError(f"{group} must be a {cls.__name__}, got {type(obj).__name__}")
+        mine = {k: v for k, v in fields.items() if FIELD_GROUP[k] == group}
+        if obj is None:
+            out[group] = cls(**mine)
+            continue
+        for k, v in mine.items():
+            if getattr(obj, k) != v:
+                raise ValueError(
+                    f"{k}={v!r} disagrees with {group}={cls.__name__}(..., {k}={getattr(obj, k)!r}, ...): "
+                    "set it in one place"
+                )
+        out[group] = obj
+    return out

@@ -6,9 +6,11 @@ physics (issue 6). Each part of the loop keeps its state and constants in a :cla
 one-element numpy structured array that the kernels read and write in place through
 ``record.array``, and whose fields Python reads and writes as attributes.
 
-A subclass declares its fields as annotated class attributes with defaults, like a dataclass: the
-annotation gives the type, ``float``, ``int`` or ``bool`` for scalars and ``tuple`` for a vector of
-the default's length (of ints if every default is an int, else of floats).
+A subclass declares its fields as annotated class attributes, like a dataclass: the annotation
+gives the type, ``float``, ``int`` or ``bool`` for scalars and ``tuple`` for a vector of the
+default's length (of ints if every default is an int, else of floats). A scalar declared without a
+default is required: constants copied from the parameter objects (``teleop_env.params``) are
+declared so, so that a record never holds a second default of a parameter.
 """
 
 from __future__ import annotations
@@ -29,6 +31,8 @@ jit = numba.njit(cache=True)
 warnings.filterwarnings("ignore", "Record.*considered a subtype", NumbaExperimentalFeatureWarning)
 
 _SCALARS = {"float": np.float64, "int": np.int64, "bool": np.bool_}  # with "tuple": declare a field
+REQUIRED = object()
+"""The default of a field declared without one: it must be given to the constructor."""
 
 
 class Record:
@@ -41,6 +45,9 @@ class Record:
 
     _fields: ClassVar[dict[str, tuple[str, Any]]] = {}  # name -> (annotation, default)
     dtype: ClassVar[np.dtype]
+    # Set in a subclass's own namespace (before ``__init_subclass__``), a tag makes its dtype, and so
+    # the numba type of its record, distinct from every other class's with the same fields.
+    dtype_tag: ClassVar[str | None] = None
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -48,7 +55,9 @@ class Record:
         for name, kind in inspect.get_annotations(cls).items():
             kind = getattr(kind, "__name__", kind)  # a type, or its name under postponed annotations
             if kind in _SCALARS or kind == "tuple":
-                fields[name] = (kind, cls.__dict__[name])
+                if kind == "tuple" and name not in cls.__dict__:
+                    raise TypeError(f"{cls.__name__}.{name}: a vector field needs a default (its length)")
+                fields[name] = (kind, cls.__dict__.get(name, REQUIRED))
                 setattr(cls, name, _vector(name) if kind == "tuple" else _scalar(name))
         cls._fields = fields
         spec = []
@@ -58,6 +67,8 @@ class Record:
                 spec.append((name, vector_kind, (len(value),)))
             else:
                 spec.append((name, _SCALARS[kind]))
+        if cls.__dict__.get("dtype_tag"):  # a one-byte field that only names the record type
+            spec.append((cls.dtype_tag, np.bool_))
         cls.dtype = np.dtype(spec)
         cls._ctype = np.ctypeslib.as_ctypes_type(cls.dtype)
 
@@ -65,6 +76,9 @@ class Record:
         unknown = set(values) - set(self._fields)
         if unknown:
             raise TypeError(f"{type(self).__name__} has no field(s) {sorted(unknown)}")
+        missing = [n for n, (_, d) in self._fields.items() if d is REQUIRED and n not in values]
+        if missing:
+            raise TypeError(f"{type(self).__name__} needs the field(s) {missing}")
         self.array = np.zeros(1, self.dtype)
         self._c = self._ctype.from_buffer(self.array)
         for name, (_, default) in self._fields.items():
@@ -85,7 +99,8 @@ class Record:
 
     def fields(self) -> dict[str, Any]:
         """All fields as a dict of Python values (vectors as lists)."""
-        return dict(zip(self.dtype.names, self.array[0].tolist(), strict=True))
+        values = dict(zip(self.dtype.names, self.array[0].tolist(), strict=True))
+        return {name: values[name] for name in self._fields}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in self.fields().items())})"

@@ -32,17 +32,17 @@ class PilotBody(Record):
     """State of the pilot's body. Call :meth:`step` once per 1 ms with the command and the force."""
 
     # The parameters the 1 kHz step needs (``p`` holds them all).
-    dt: float = 0.001  # s
-    m_H: float = 85.0  # kg
-    h_H_nom: float = 1.0  # m
-    h_H_min: float = 0.7  # m
-    h_H_max: float = 1.08  # m
-    squat_rate: float = 0.5  # m/s
-    p_H_min: float = -0.05  # m
-    p_H_max: float = 0.15  # m
-    lean_limit: float = 0.35  # rad
-    arm_lag: float = 0.1  # s
-    grip_lag: float = 0.05  # s
+    dt: float  # s
+    m_H: float  # kg
+    h_H_nom: float  # m
+    h_H_min: float  # m
+    h_H_max: float  # m
+    squat_rate: float  # m/s
+    p_H_min: float  # m
+    p_H_max: float  # m
+    lean_limit: float  # rad
+    arm_lag: float  # s
+    grip_lag: float  # s
     # The state.
     theta_H: float = 0.0  # rad, lean (> 0 forward)
     theta_H_dot: float = 0.0  # rad/s

@@ -12,8 +12,8 @@ from teleop_env.records import Record, jit
 class HapticChannel(Record):
     """F_HMI(t) = sat(K_fb F_fb(t - latency), F_max). ``buffer`` is the delay line (N)."""
 
-    K_fb: float = 1.0  # -, haptic gain
-    F_max: float = 250.0  # N, saturation
+    K_fb: float  # -, haptic gain
+    F_max: float  # N, saturation
     i: int = 0  # the delay line's newest sample
     saturated: bool = False  # K_fb F_fb reached F_max in the last step
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from teleop_env.mappings.base import DCM, Mapping, omega
+from teleop_env.mappings.base import Mapping, omega
 from teleop_env.params import G
 from teleop_env.records import jit
 
@@ -48,7 +48,7 @@ def dcm_feedback(m, body, state, ctl) -> float:
 
 class DCMMapping(Mapping):
     name = "DCM"
-    kind: int = DCM
-    dcm_weight = 1.0
-    locomotion_kernel = staticmethod(dcm_locomotion)
-    feedback_kernel = staticmethod(dcm_feedback)
+    locomotion_kernel = dcm_locomotion
+    feedback_kernel = dcm_feedback
+
+    dcm_weight: float = 1.0

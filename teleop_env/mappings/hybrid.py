@@ -2,35 +2,34 @@
 any time, the switch the paper's results point to (pilots used the velocity mapping to grasp and
 release, the DCM mapping to move) but that it did not build.
 
-The transfer is bumpless: a weight w (0 Velocity, 1 DCM) moves at 1 / ``switch_time`` per second,
-and the robot's reference and the haptic force are the two mappings' blended by it, so neither
-jumps. The velocity mapping restarts from the robot's position and speed when w leaves 1, and the
-wheel-position gains fade in and out with 1 - w.
+The transfer is bumpless: the DCM weight (0 Velocity, 1 DCM) moves at 1 / ``switch_time`` per
+second, and the robot's reference and the haptic force are the two mappings' blended by it, so
+neither jumps. The velocity mapping restarts from the robot's position and speed when the weight
+leaves 1, and the wheel-position gains fade in and out with 1 - weight.
 """
 
 from __future__ import annotations
 
-from teleop_env.hmi.body import HMICommand
-from teleop_env.mappings.base import HYBRID, Mapping
 from teleop_env.mappings.dcm import dcm_feedback, dcm_reference
-from teleop_env.mappings.velocity import velocity_locomotion, velocity_reset
+from teleop_env.mappings.velocity import VelocityMapping, velocity_locomotion, velocity_reset
 from teleop_env.records import jit
 from teleop_env.robot.controller import RobotState
 
 
 @jit
 def hybrid_switch(m, hmi, state) -> None:
-    """Move w towards the mapping the right trigger selects (once per 1 ms, before the command)."""
+    """Move the DCM weight towards the mapping the right trigger selects (once per 1 ms, before the
+    command)."""
     step = m.dt / m.switch_time
-    was_dcm = m.w >= 1.0
-    m.w = min(1.0, m.w + step) if hmi.trigger_right else max(0.0, m.w - step)
-    if was_dcm and m.w < 1.0:
+    was_dcm = m.dcm_weight >= 1.0
+    m.dcm_weight = min(1.0, m.dcm_weight + step) if hmi.trigger_right else max(0.0, m.dcm_weight - step)
+    if was_dcm and m.dcm_weight < 1.0:
         velocity_reset(m, state)  # restart the velocity reference where the robot is
 
 
 @jit
 def hybrid_locomotion(m, body, state, cmd) -> None:
-    w = m.w
+    w = m.dcm_weight
     velocity_locomotion(m, body, state, cmd)
     if w <= 0.0:
         return
@@ -45,23 +44,17 @@ def hybrid_locomotion(m, body, state, cmd) -> None:
 
 @jit
 def hybrid_feedback(m, body, state, ctl) -> float:
-    return m.w * dcm_feedback(m, body, state, ctl) if m.w > 0.0 else 0.0
+    return m.dcm_weight * dcm_feedback(m, body, state, ctl) if m.dcm_weight > 0.0 else 0.0
 
 
-class HybridMapping(Mapping):
+class HybridMapping(VelocityMapping):
     name = "Hybrid"
-    kind: int = HYBRID
-    locomotion_kernel = staticmethod(hybrid_locomotion)
-    feedback_kernel = staticmethod(hybrid_feedback)
+    lean_sets = "speed"  # until the pilot switches: then ``dcm_weight`` says how much it pitches
+    switchable = True
+    switch_kernel = hybrid_switch
+    locomotion_kernel = hybrid_locomotion
+    feedback_kernel = hybrid_feedback
 
     def reset(self, state: RobotState) -> None:
         velocity_reset(self.array[0], state.array[0])
-        self.w = 0.0  # starts in the velocity mapping
-
-    def command(self, body, hmi: HMICommand, state, compensate, payload_mass, cmd) -> None:
-        hybrid_switch(self.array[0], hmi.array[0], state.array[0])
-        super().command(body, hmi, state, compensate, payload_mass, cmd)
-
-    @property
-    def dcm_weight(self) -> float:
-        return self.w
+        self.dcm_weight = 0.0  # starts in the velocity mapping

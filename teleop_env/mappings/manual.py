@@ -16,7 +16,6 @@ nothing). 2.5 kg held 0.45 m out gives about 200 N, the force the paper's pilots
 
 from __future__ import annotations
 
-from teleop_env.mappings.base import MANUAL
 from teleop_env.mappings.dcm import DCMMapping, dcm_feedback
 from teleop_env.params import G
 from teleop_env.records import jit
@@ -40,6 +39,6 @@ def manual_feedback(m, body, state, ctl) -> float:
 
 class ManualMapping(DCMMapping):
     name = "Manual"
-    kind: int = MANUAL
+    feedback_kernel = manual_feedback
+
     payload_in_setpoint: bool = False  # theta* leaves the payload to the pilot
-    feedback_kernel = staticmethod(manual_feedback)

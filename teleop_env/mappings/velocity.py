@@ -4,7 +4,7 @@ itself (theta_des = theta*); locomotion haptics are neutral."""
 
 from __future__ import annotations
 
-from teleop_env.mappings.base import VELOCITY, Mapping
+from teleop_env.mappings.base import Mapping
 from teleop_env.records import jit
 from teleop_env.robot.controller import RobotState
 
@@ -34,9 +34,12 @@ def no_feedback(m, body, state, ctl) -> float:
 
 class VelocityMapping(Mapping):
     name = "Velocity"
-    kind: int = VELOCITY
-    locomotion_kernel = staticmethod(velocity_locomotion)
-    feedback_kernel = staticmethod(no_feedback)
+    lean_sets = "speed"
+    locomotion_kernel = velocity_locomotion
+    feedback_kernel = no_feedback
+
+    v: float = 0.0  # m/s, the filtered velocity reference
+    x: float = 0.0  # m, its integral
 
     def reset(self, state: RobotState) -> None:
         velocity_reset(self.array[0], state.array[0])

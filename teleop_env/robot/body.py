@@ -121,14 +121,14 @@ class BodyModel:
 class BodyConstants(Record):
     """The body's constants that the compiled controller and payload setpoint need."""
 
-    h_at_q0: float = 0.0  # m, h_R at q_leg = 0
-    dh_dq: float = 1.0  # -, d h_R / d q_leg
-    shoulder_offset: float = 0.0  # m, shoulders above the torso's CoM
-    L_1: float = 0.0  # m, upper arm
-    L_2: float = 0.0  # m, forearm
-    m_torso: float = 0.0  # kg
-    m_upper2: float = 0.0  # kg, both upper arms
-    m_fore2: float = 0.0  # kg, both forearms
+    h_at_q0: float  # m, h_R at q_leg = 0
+    dh_dq: float  # -, d h_R / d q_leg
+    shoulder_offset: float  # m, shoulders above the torso's CoM
+    L_1: float  # m, upper arm
+    L_2: float  # m, forearm
+    m_torso: float  # kg
+    m_upper2: float  # kg, both upper arms
+    m_fore2: float  # kg, both forearms
 
     def __init__(self, robot: RobotParams, **values: float) -> None:
         b = BodyModel(robot)

@@ -83,40 +83,40 @@ class WholeBodyController(BodyConstants):
     """
 
     # Constants of the 1 kHz loop (from RobotParams, ControlParams and the sensor layout).
-    dt: float = 0.001
-    h_R_min: float = 0.0
-    h_R_max: float = 1.0
-    r_w: float = 0.06
-    b_w: float = 0.2
-    tau_wheel: float = 0.0
-    omega_wheel_max: float = 1.0
-    F_leg_max: float = 0.0
-    tau_shoulder: float = 0.0
-    tau_roll: float = 0.0
-    tau_elbow: float = 0.0
+    dt: float
+    h_R_min: float
+    h_R_max: float
+    r_w: float
+    b_w: float
+    tau_wheel: float
+    omega_wheel_max: float
+    F_leg_max: float
+    tau_shoulder: float
+    tau_roll: float
+    tau_elbow: float
     phi_1_range: tuple = (0.0, 0.0)
     phi_2_range: tuple = (0.0, 0.0)
-    m_on_legs: float = 0.0  # kg, what rides on the leg joint
-    g_fore: float = 0.0  # N m per unit sine: a forearm's own gravity torque
-    g_sh: float = 0.0  # N m per unit sine: an arm's own gravity torque at the shoulder
-    g_fore_kg: float = 0.0  # N m per kg held in a hand, at the elbow
-    g_sh_kg: float = 0.0  # N m per kg held in a hand, at the shoulder
-    mass_error: float = 0.0
-    compensation_ramp: float = 1.0
-    height_rate: float = 0.0
-    leg_kp: float = 0.0
-    leg_kd: float = 0.0
-    yaw_kp: float = 0.0
-    yaw_kd: float = 0.0
-    arm_kp: float = 0.0
-    arm_kd: float = 0.0
-    roll_kp: float = 0.0
-    roll_kd: float = 0.0
-    roll_open: float = 0.0
-    roll_squeeze: float = 0.0
-    squeeze_torque: float = 0.0
-    adr_quat: int = 0  # addresses in data.sensordata: IMU quaternion, gyro, joint positions, velocities
-    adr_gyro: int = 0
+    m_on_legs: float  # kg, what rides on the leg joint
+    g_fore: float  # N m per unit sine: a forearm's own gravity torque
+    g_sh: float  # N m per unit sine: an arm's own gravity torque at the shoulder
+    g_fore_kg: float  # N m per kg held in a hand, at the elbow
+    g_sh_kg: float  # N m per kg held in a hand, at the shoulder
+    mass_error: float
+    compensation_ramp: float
+    height_rate: float
+    leg_kp: float
+    leg_kd: float
+    yaw_kp: float
+    yaw_kd: float
+    arm_kp: float
+    arm_kd: float
+    roll_kp: float
+    roll_kd: float
+    roll_open: float
+    roll_squeeze: float
+    squeeze_torque: float
+    adr_quat: int  # addresses in data.sensordata: IMU quaternion, gyro, joint positions, velocities
+    adr_gyro: int
     adr_pos: tuple = (0,) * len(JOINTS)
     adr_vel: tuple = (0,) * len(JOINTS)
     # The state.

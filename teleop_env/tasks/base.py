@@ -74,6 +74,10 @@ class Task:
             raise ValueError(f"unknown reset options {unknown}; this task takes {list(allowed)}")
         return options
 
+    def object_mass(self, scene) -> float:
+        """The task's object's mass in the scene's parameters (``SceneParams``), kg."""
+        return scene.box_mass if self.object_name == "box" else scene.barbell_mass
+
     def object_position(self) -> np.ndarray:
         return self.sim.data.xpos[self.obj_id]
 

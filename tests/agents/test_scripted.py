@@ -112,7 +112,7 @@ def _steady_lean(env_id: str, theta_target: float, seconds: float, switch_at: fl
     env = gym.make(env_id)
     u = env.unwrapped
     obs, _ = env.reset(seed=0)
-    f = u._action_fields
+    f = u.action_fields
     names = u.observation_names
     infos = []
     for _ in range(round(seconds / u.dt)):
