@@ -15,6 +15,8 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
+from teleop_env.spaces import ACTION_SIZE
+
 
 def task_config(env_id: str) -> tuple[Path, dict[str, Any]]:
     """The training configuration shipped with a task (``teleop_env/tasks/configs/<task>.json``),
@@ -432,8 +434,8 @@ class BCPilot:
         self.frames, self.spacing = ckpt.get("history", (1, 1))
         self.past: deque[np.ndarray] = deque(maxlen=(self.frames - 1) * self.spacing + 1)  # oldest first
         self.chunk = ckpt.get("chunk", 1)
-        self.plans: deque[np.ndarray] = deque(maxlen=self.chunk)  # newest first, (chunk, 7) each
-        self.net = _mlp(len(self.mean), 7 * self.chunk, ckpt["hidden"])
+        self.plans: deque[np.ndarray] = deque(maxlen=self.chunk)  # newest first, (chunk, actions) each
+        self.net = _mlp(len(self.mean), ACTION_SIZE * self.chunk, ckpt["hidden"])
         self.net.load_state_dict(ckpt["state_dict"])
         self.net.eval()
 

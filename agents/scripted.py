@@ -10,11 +10,11 @@ phases of the task with feedback on what it perceives. Its balance is a centre-o
     p_H = h_H [theta_H + F_slow / (m_H g) + k_p (theta_H - theta_tgt) + k_d theta_H_dot / omega_H],
 
 which responds to the slow part of the haptic force only (a 1 s low-pass: a reflex on the raw,
-stiff DCM force oscillates, model.md §6). The lean target theta_tgt is where the mapping differs:
+stiff DCM force oscillates, docs/model.md §6). The lean target theta_tgt is where the mapping differs:
 
 - Velocity: lean to command a speed, theta_tgt = v_des / k_v;
 - DCM: lean to pitch the robot and let it roll, closing a loop on its speed and position by leaning
-  back to slow down, theta_tgt = k_x dx - k_vel x_R_dot (model.md §6);
+  back to slow down, theta_tgt = k_x dx - k_vel x_R_dot (docs/model.md §6);
 - Manual: the same, and additionally lean back against the payload's push, -F_slow / (m_H g).
 
 A Manual pilot lifting a box (BoxLift) also changes how it holds it: it grips the box close to

@@ -168,7 +168,8 @@ class TeleopEnv(gym.Env):
         if self._episode_over:
             raise ResetNeeded("step() called on a finished episode: call reset() first")
         clipped = self._command(action)
-        sums = self._run_substeps()
+        self._run_substeps()
+        sums = self._sums
         sim, body, state = self.sim, self.body, self.sim.controller.state
         self._steps += 1
 
@@ -221,12 +222,18 @@ class TeleopEnv(gym.Env):
             placement_error=self.task.placement_error(),
         )
 
+    @property
+    def F_hmi(self) -> float:
+        """The haptic force on the pilot now, N (> 0 pushes them forward)."""
+        return self._F
+
     def environment_state(self) -> np.ndarray:
         """Where the object and its target are (``spaces.ENVIRONMENT_STATE_FIELDS``), float32."""
         d, obj = self.sim.data, self.task.obj_id
+        (x, y, z), (qw, qx, qy, qz) = d.xpos[obj], d.xquat[obj]
         tdx, tdz = self.task.target_vector()
-        values = dict(zip(names(ENVIRONMENT_STATE_FIELDS)[:7], [*d.xpos[obj], *d.xquat[obj]], strict=True))
-        values.update(target_dx=tdx, target_dz=tdz)
+        values = {"obj_x": x, "obj_y": y, "obj_z": z, "obj_qw": qw, "obj_qx": qx, "obj_qy": qy, "obj_qz": qz,
+                  "target_dx": tdx, "target_dz": tdz}  # fmt: skip
         return np.array([values[f.name] for f in ENVIRONMENT_STATE_FIELDS], dtype=np.float32)
 
     def render(self):
@@ -273,7 +280,8 @@ class TeleopEnv(gym.Env):
             return (default, default)
         lo, hi = (payload_mass, payload_mass) if np.isscalar(payload_mass) else payload_mass
         for v in (lo, hi):
-            if not (isinstance(v, int | float) and math.isfinite(v) and PAYLOAD_RANGE[0] <= v <= PAYLOAD_RANGE[1]):
+            number = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            if not (number and PAYLOAD_RANGE[0] <= v <= PAYLOAD_RANGE[1]):
                 raise ValueError(f"payload_mass must lie in {list(PAYLOAD_RANGE)} kg, got {payload_mass!r}")
         if lo > hi:
             raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
@@ -303,13 +311,14 @@ class TeleopEnv(gym.Env):
         hmi.p_H, hmi.h_H_target, hmi.phi_1, hmi.phi_2, hmi.grip = (
             float(phys[k]) for k in ("p_H", "h_H", "phi_1", "phi_2", "grip")
         )
-        hmi.trigger_right, hmi.trigger_left = bool(phys["trigger_right"] > 0.5), bool(phys["trigger_left"] > 0.5)
+        hmi.trigger_right = bool(phys["trigger_right"] > 0.5)
+        hmi.trigger_left = bool(phys["trigger_left"] > 0.5)
         self.trigger.update(self._grasped, hmi.grip, hmi.trigger_left)
         return clipped
 
-    def _run_substeps(self) -> StepSums:
+    def _run_substeps(self) -> int:
         """The pilot step's 1 ms substeps, compiled (``teleop_env.loop``): updates the force the
-        pilot feels and returns the step's sums (fewer substeps run after a blow-up)."""
+        pilot feels and the step's sums; returns the substeps completed (fewer after a blow-up)."""
         sim, haptics, ctl = self.sim, self.haptics, self.sim.controller
         m, d = sim.model, sim.data
         sums = self._sums
@@ -330,8 +339,9 @@ class TeleopEnv(gym.Env):
             compensate=self.trigger.on,
             payload_mass=self.payload_mass,
         )
-        self._F, _ = pilot_step(MJ_STEP, m._address, d._address, d.warning.number, self.n_substeps, parts, self._F)
-        return sums
+        n = self.n_substeps
+        self._F, done = pilot_step(MJ_STEP, m._address, d._address, d.warning.number, n, parts, self._F)
+        return done
 
     def _update_success(self, t: float, holding: bool) -> bool:
         """Success once the task's condition has held for its ``success_hold`` seconds."""
@@ -486,7 +496,7 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
 
     Episode end
         Terminated on success, fall or drop; truncated after ``duration`` seconds (the task's:
-        Carry 30 s, BoxLift 120 s, BarbellLift 60 s), at any ``pilot_rate``.
+        Carry 30 s, BoxLift 120 s, BarbellLift 40 s), at any ``pilot_rate``.
         ``info["episode_metrics"]`` holds the metrics of ``teleop_env.metrics`` at termination
         (call ``env.unwrapped.episode_metrics()`` after a truncation).
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -24,13 +24,17 @@ class Episode:
     trace: dict[str, np.ndarray] = field(default_factory=dict)  # per pilot step, TRACE_KEYS
 
 
-def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None = None,
-                trace: bool = False) -> Episode:  # fmt: skip
-    """One episode of a pilot on an environment, reset with ``seed``."""
-    from agents.factory import make_pilot
+class Pilot(Protocol):
+    """What every pilot offers (agents/: scripted, replayed, learned; a person's device)."""
 
-    env = gym.make(env_id, **(env_kwargs or {}))
-    pilot, _ = make_pilot(pilot_spec, env, seed)
+    def reset(self, seed: int | None = None) -> None: ...
+
+    def act(self, observation: np.ndarray) -> np.ndarray: ...
+
+
+def rollout(env: gym.Env, pilot: Pilot, seed: int, label: str = "", trace: bool = False) -> Episode:
+    """One episode of ``pilot`` (named ``label``) on ``env``, reset with ``seed``. The pilot is used
+    as it comes: reset it before if it keeps state across episodes."""
     obs, info = env.reset(seed=seed)
     rows = [info] if trace else []
     while True:
@@ -40,9 +44,9 @@ def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None
         if terminated or truncated:
             break
     metrics = env.unwrapped.episode_metrics()
-    env.close()
     columns = {k: np.array([r[k] for r in rows]) for k in TRACE_KEYS} if trace else {}
-    return Episode(env_id, pilot_spec, seed, metrics, columns)
+    env_id = env.spec.id if env.spec is not None else ""
+    return Episode(env_id, label, seed, metrics, columns)
 
 
 def summarize(episodes: list[Episode]) -> dict[str, dict[str, float]]:

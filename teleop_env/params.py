@@ -1,6 +1,6 @@
 """Every physical constant of the simulator, as named, documented, validated fields.
 
-Sources are tagged as in ``shared/design/model.md``: **P** stated in the paper (Purushottam et al.,
+Sources are tagged as in ``docs/model.md``: **P** stated in the paper (Purushottam et al.,
 "Heavy lifting tasks via haptic teleoperation of a wheeled humanoid"), **L** a working value of the
 same lab, **S** our choice, with the reason. The MJCF (``teleop_env.assets.mjcf``) and the
 controllers are generated from these values, so the two can never disagree.
@@ -74,7 +74,7 @@ class Validated:
 
 @dataclass(frozen=True)
 class RobotParams(Validated):
-    """SATYRR's body (model.md §1). Masses add up to ``m_R``."""
+    """SATYRR's body (docs/model.md §1). Masses add up to ``m_R``."""
 
     m_R: float = param(11.9, "kg", "P: 2.5 kg payload is 21 % of the robot mass", lo=1e-3)
     r_w: float = param(0.06, "m", "L: wheel radius", lo=1e-3)
@@ -113,7 +113,7 @@ class RobotParams(Validated):
     phi_1_range: tuple = param((-0.5, 3.3), "rad", "S: shoulder pitch, from overhead to behind")
     phi_2_range: tuple = param((-2.6, 0.3), "rad", "S: elbow, negative flexes the forearm forward")
     roll_range: tuple = param((-0.3, 0.3), "rad", "S: shoulder roll (positive opens the arms)")
-    pad_friction: float = param(1.0, "-", "S: rubber pad on cardboard/steel (model.md §7)", lo=0.0)
+    pad_friction: float = param(1.0, "-", "S: rubber pad on cardboard/steel (docs/model.md §7)", lo=0.0)
     pad_torsion: float = param(
         0.002, "m", "S: torsional friction of a small rounded pad: a gripped object pivots, damped", lo=0.0
     )
@@ -145,7 +145,7 @@ class RobotParams(Validated):
 
     @property
     def m_body(self) -> float:
-        """Everything but the wheels (the pendulum's mass M of model.md §3), kg."""
+        """Everything but the wheels (the pendulum's mass M of docs/model.md §3), kg."""
         return self.m_R - 2 * self.m_w
 
     @property
@@ -181,15 +181,15 @@ class RobotParams(Validated):
 
 @dataclass(frozen=True)
 class ControlParams(Validated):
-    """The robot's own controllers (model.md §3): LQR, yaw, legs, arms, grip."""
+    """The robot's own controllers (docs/model.md §3): LQR, yaw, legs, arms, grip."""
 
     lqr_Q: tuple = param(
         (100.0, 1000.0, 10.0, 10.0),
         "-",
-        "model.md §3: weights on x, theta, x_dot, theta_dot",
+        "docs/model.md §3: weights on x, theta, x_dot, theta_dot",
         lo=0.0,
     )
-    lqr_R: float = param(0.01, "1/N^2", "model.md §3: weight on the wheel force", lo=1e-9)
+    lqr_R: float = param(0.01, "1/N^2", "docs/model.md §3: weight on the wheel force", lo=1e-9)
     gain_grid: tuple = param(
         (0.27, 0.30, 0.33, 0.36, 0.39, 0.42, 0.45),
         "m",
@@ -197,8 +197,8 @@ class ControlParams(Validated):
         lo=0.05,
         any_length=True,
     )
-    yaw_kp: float = param(1.5, "N m/rad", "model.md §3: heading PD", lo=0.0)
-    yaw_kd: float = param(0.3, "N m s/rad", "model.md §3: heading PD", lo=0.0)
+    yaw_kp: float = param(1.5, "N m/rad", "docs/model.md §3: heading PD", lo=0.0)
+    yaw_kd: float = param(0.3, "N m s/rad", "docs/model.md §3: heading PD", lo=0.0)
     leg_kp: float = param(3000.0, "N/m", "S: about 2.6 Hz height loop for 11 kg", lo=0.0)
     leg_kd: float = param(250.0, "N s/m", "S: damping ratio about 0.7", lo=0.0)
     height_rate: float = param(
@@ -207,11 +207,11 @@ class ControlParams(Validated):
     arm_kp: float = param(
         100.0,
         "N m/rad",
-        "S: stiffer than model.md §3's 20-60: an unevenly shared load must not tilt the hands "
+        "S: stiffer than docs/model.md §3's 20-60: an unevenly shared load must not tilt the hands "
         "apart, or one pad slides off its side of the object (at 40, 7 of 10 barbell lifts failed)",
         lo=0.0,
     )
-    arm_kd: float = param(3.0, "N m s/rad", "model.md §3: arm joint PD; damping ratio ~0.4 at kp 100", lo=0.0)
+    arm_kd: float = param(3.0, "N m s/rad", "docs/model.md §3: arm joint PD; damping ratio ~0.4 at kp 100", lo=0.0)
     roll_kp: float = param(
         60.0, "N m/rad", "S: stiff enough that a squeeze saturates at grip x squeeze_torque", lo=0.0
     )
@@ -232,7 +232,7 @@ class ControlParams(Validated):
     compensation_ramp: float = param(
         0.5,
         "s",
-        "S: ramp theta* in, never step it (model.md §6); a lifted weight arrives at once and a "
+        "S: ramp theta* in, never step it (docs/model.md §6); a lifted weight arrives at once and a "
         "1-3 s ramp lets the free-rolling robot of the DCM mapping run away with it",
         lo=1e-3,
     )
@@ -304,7 +304,7 @@ class SceneParams(Validated):
 
 @dataclass(frozen=True)
 class PilotParams(Validated):
-    """The pilot's body in the HMI (model.md §2-3): a fixed-base inverted pendulum that squats."""
+    """The pilot's body in the HMI (docs/model.md §2-3): a fixed-base inverted pendulum that squats."""
 
     m_H: float = param(85.0, "kg", "L: pilot mass", lo=1.0)
     h_H_nom: float = param(1.0, "m", "S: ankle to CoM standing, an 1.8 m adult (lab code used 1.2)", lo=0.3)
@@ -340,7 +340,7 @@ class PilotParams(Validated):
 
 @dataclass(frozen=True)
 class HMIParams(Validated):
-    """The haptic channel and the pilot's sampling rate (model.md §2)."""
+    """The haptic channel and the pilot's sampling rate (docs/model.md §2)."""
 
     K_fb: float = param(
         1.0, "-", "P/S: haptic gain F_fb <- K_fb F_fb; 1 is the full moment (~200 N)", lo=0.0, hi=2.0
@@ -357,7 +357,7 @@ class HMIParams(Validated):
 
 @dataclass(frozen=True)
 class MappingParams(Validated):
-    """Human-to-robot retargeting (Eqs. 4, 11-13, model.md §4)."""
+    """Human-to-robot retargeting (Eqs. 4, 11-13, docs/model.md §4)."""
 
     beta_z: float = param(
         0.5,

@@ -25,24 +25,14 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
+from teleop_env.env import CAMERAS
 from teleop_env.robot.controller import JOINTS, RobotCommand
+from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 
 SIDECAR = "meta/teleop_episodes.jsonl"
 ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
 COMMAND = RobotCommand.dtype.names
 """The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
-ENVIRONMENT_STATE = (
-    "obj_x",
-    "obj_y",
-    "obj_z",
-    "obj_qw",
-    "obj_qx",
-    "obj_qy",
-    "obj_qz",
-    "target_dx",
-    "target_dz",
-)
-CAMERAS = ("fpv", "tracking")
 
 
 def _feature(names: tuple[str, ...] | list[str], dtype: str = "float32") -> dict[str, Any]:
@@ -56,7 +46,7 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
     feats = {
         "observation.state": _feature(u.observation_names),
         "action": _feature(u.action_names),
-        "observation.environment_state": _feature(ENVIRONMENT_STATE),
+        "observation.environment_state": _feature(names(ENVIRONMENT_STATE_FIELDS)),
         "observation.robot_joints": _feature([f"{j}_pos" for j in JOINTS] + [f"{j}_vel" for j in JOINTS]),
         "observation.robot_body": _feature(ROBOT_BODY),
         "observation.F_hmi": _feature(("F_hmi",)),
@@ -174,22 +164,19 @@ class EpisodeLogger(gym.Wrapper):
 
     def _frame(self, obs: np.ndarray, action: np.ndarray) -> dict[str, Any]:
         u = self.env.unwrapped
-        sim, task = u.sim, u.task
+        sim = u.sim
         d, m = sim.data, sim.model
         ctl = sim.controller
         s = ctl.state
-        obj = d.xpos[task.obj_id]
-        quat = d.xquat[task.obj_id]
-        tdx, tdz = task.target_vector()
         mujoco.mj_getState(m, d, self._state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         joints = [*d.sensordata[ctl.adr_pos], *d.sensordata[ctl.adr_vel]]
         frame = {
             "observation.state": np.asarray(obs, dtype=np.float32),
             "action": action,
-            "observation.environment_state": np.array([*obj, *quat, tdx, tdz], dtype=np.float32),
+            "observation.environment_state": u.environment_state(),
             "observation.robot_joints": np.array(joints, dtype=np.float32),
             "observation.robot_body": np.array([getattr(s, k) for k in ROBOT_BODY], dtype=np.float32),
-            "observation.F_hmi": np.array([u._F], dtype=np.float32),
+            "observation.F_hmi": np.array([u.F_hmi], dtype=np.float32),
             "robot_command": np.array(sim.command.array[0].tolist(), dtype=np.float32),
             "mujoco_state": self._state.copy(),
             "task": self.task_text,
@@ -201,23 +188,6 @@ class EpisodeLogger(gym.Wrapper):
             renderer.update_scene(d, camera=cam)
             frame[f"observation.images.{cam}"] = renderer.render()
         return frame
-
-
-def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, video: tuple[str, ...] = (),
-                    video_size: tuple[int, int] = (96, 128)) -> RecordedEpisode:  # fmt: skip
-    """One episode of a pilot, as frames: the job ``teleop-record`` runs in its workers."""
-    import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
-    from agents.factory import make_pilot
-
-    logger = EpisodeLogger(gym.make(env_id, **env_kwargs), video=video, video_size=video_size)
-    try:
-        pilot, logger.pilot_info = make_pilot(pilot_spec, logger, seed)
-        obs, _ = logger.reset(seed=seed)
-        while logger.last is None:
-            obs = logger.step(pilot.act(obs))[0]
-        return logger.last
-    finally:
-        logger.close()
 
 
 @contextlib.contextmanager
@@ -244,7 +214,8 @@ class TeleopRecorder(EpisodeLogger):
     ``resume=True`` appends to the dataset at ``root`` (LeRobot's ``resume``), else ``root`` must
     not exist. ``only_success`` drops episodes that did not succeed. ``video``, ``video_size`` and
     ``pilot`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the per-episode metadata.
-    :meth:`write` also saves episodes collected elsewhere (by :func:`collect_episode` in workers).
+    :meth:`write` also saves episodes collected elsewhere (in workers, by
+    ``teleop_env.apps.jobs.collect_episode``).
     """
 
     def __init__(

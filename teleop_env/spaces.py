@@ -57,7 +57,7 @@ SIGNAL_FIELDS: tuple[Field, ...] = (
     Field("theta_R", "rad", -INF, INF, "robot pitch (IMU)"),
     Field("theta_R_dot", "rad/s", -INF, INF, "robot pitch rate"),
     Field("xi_R", "rad", -INF, INF, "robot DCM, theta_R + theta_R_dot / omega_R"),
-    Field("theta_star", "rad", -INF, INF, "theta*, the pitch setpoint the controller tracks (Manual: without the payload)"),
+    Field("theta_star", "rad", -INF, INF, "theta*, the pitch setpoint tracked (Manual: without the payload)"),
     Field("theta_eq", "rad", -INF, INF, "pitch that balances robot and payload (Eqs. 7-10), tracked or not"),
     Field("xi_R_star", "rad", -INF, INF, "DCM of theta_eq, theta_eq + theta_eq_dot / omega_R"),
     Field("x_R", "m", -INF, INF, "robot position (wheel odometry)"),
@@ -74,7 +74,7 @@ SIGNAL_FIELDS: tuple[Field, ...] = (
     Field("dcm_weight", "-", 0.0, 1.0, "how much the DCM law drives locomotion (Hybrid: 0..1)"),
     Field("payload_mass", "kg", 0.0, INF, "the object's mass this episode"),
     Field("is_success", "-", 0.0, 1.0, "the task has succeeded"),
-    Field("fell", "-", 0.0, 1.0, "the robot has fallen (|theta_R| > fall_pitch, torso on the floor, blow-up)"),
+    Field("fell", "-", 0.0, 1.0, "the robot has fallen (|theta_R| > fall_pitch, torso down, blow-up)"),
     Field("dropped", "-", 0.0, 1.0, "the object has touched the floor"),
 )
 """The physical signals in ``info`` at every step (SI units); the observation is a subset."""
@@ -109,7 +109,7 @@ OBSERVATION_FIELDS: tuple[Field, ...] = tuple(
         "theta_H", "theta_H_dot", "p_H", "h_H", "phi_1_H", "phi_2_H", "grip_H", "F_hmi",
         "lean_at_limit", "theta_R", "theta_R_dot", "x_R_dot", "h_R", "hand_obj_dx", "hand_obj_dz",
         "obj_target_dx", "obj_target_dz", "grasped", "compensation", "dcm_weight",
-    )  # fmt: skip
+    )
 )
 """What the pilot perceives: signals, in this order."""
 

@@ -10,7 +10,7 @@ import pytest
 from teleop_env import parallel
 from teleop_env.apps import eval as eval_app
 from teleop_env.apps import record as record_app
-from teleop_env.evaluation import run_episode
+from teleop_env.apps.jobs import run_episode
 from teleop_env.recording import read_sidecar
 
 JOBS = [("teleop/Carry-Velocity-v0", "scripted:expert", seed, {}) for seed in (0, 1, 2)]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import platform
 import shutil
 import statistics
@@ -34,7 +35,7 @@ def _env(mapping: str, **kwargs):
 
     import teleop_env  # noqa: F401  (registers the IDs)
 
-    return gym.make(f"teleop/Carry-{mapping}-v0", max_episode_steps=10**9, **kwargs)
+    return gym.make(f"teleop/Carry-{mapping}-v0", duration=math.inf, **kwargs)
 
 
 def _drive(env, steps: int, seed: int = 0, raw: bool = False) -> tuple[float, float, float]:

@@ -114,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-progress", action="store_true")
     parallel.add_arguments(p)
     args = p.parse_args(argv)
-    from teleop_env.evaluation import markdown_table, rows, run_episode, write_csv
+    from teleop_env.apps.jobs import run_episode
+    from teleop_env.evaluation import markdown_table, rows, write_csv
     from teleop_env.mappings import MAPPINGS
     from teleop_env.recording import git_commit
     from teleop_env.tasks import TASKS

@@ -1,4 +1,4 @@
-"""``teleop-demo``: the scripted expert pilot drives Carry and BoxLift with each of the three
+"""``teleop-demo``: the scripted expert pilot drives Carry and BoxLift with each of the four
 mappings and a table of the episode metrics is printed per task and mapping. ``--balance`` runs the
 robot-only demo instead: it balances, squats to its lowest height and back, then takes a 2.5 kg box
 and holds it with the payload compensation on, with a one-screen summary per phase."""
@@ -110,7 +110,8 @@ def run_demo(video: str | None = None, progress: bool = True) -> list[PhaseLog]:
 
 def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> list[dict]:
     """The scripted expert on each task and mapping; prints the metrics' means and 95 % CIs."""
-    from teleop_env.evaluation import markdown_table, rows, run_episode
+    from teleop_env.apps.jobs import run_episode
+    from teleop_env.evaluation import markdown_table, rows
     from teleop_env.mappings import MAPPINGS
 
     results: dict = {}

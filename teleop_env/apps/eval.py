@@ -31,7 +31,8 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         import teleop_env
-        from teleop_env.evaluation import markdown_table, rows, run_episode, summarize, write_csv
+        from teleop_env.apps.jobs import run_episode
+        from teleop_env.evaluation import markdown_table, rows, summarize, write_csv
 
         envs, pilots = args.env.split(","), args.pilot.split(",")
         unknown = [e for e in envs if e not in teleop_env.ENV_IDS]

@@ -23,7 +23,8 @@ def record(args: argparse.Namespace) -> int:
     import gymnasium as gym
 
     import teleop_env
-    from teleop_env.recording import TeleopRecorder, collect_episode, read_sidecar
+    from teleop_env.apps.jobs import collect_episode
+    from teleop_env.recording import TeleopRecorder, read_sidecar
 
     if args.env not in teleop_env.ENV_IDS:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")

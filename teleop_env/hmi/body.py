@@ -1,4 +1,4 @@
-"""The pilot's body in the HMI (model.md §3): a fixed-base inverted pendulum driven by the centre
+"""The pilot's body in the HMI (docs/model.md §3): a fixed-base inverted pendulum driven by the centre
 of pressure and pushed by the haptic force, a squat, two arm angles and a grip, integrated at 1 kHz.
 
     theta_H'' = omega_H^2 (theta_H - p_H / h_H) + F_HMI / (m_H h_H),   omega_H = sqrt(g / h_H)

@@ -1,5 +1,5 @@
 """The haptic channel: the mapping's force law times K_fb, saturated at F_max, delayed by the
-latency (model.md §2). One sample per 1 ms; the delay line is a fixed ring buffer."""
+latency (docs/model.md §2). One sample per 1 ms; the delay line is a fixed ring buffer."""
 
 from __future__ import annotations
 

@@ -18,7 +18,8 @@ from lerobot.envs.configs import EnvConfig
 from lerobot.utils.constants import ACTION, OBS_ENV_STATE, OBS_STATE
 
 import teleop_env
-from teleop_env.recording import ENVIRONMENT_STATE
+from teleop_env.params import HMIParams
+from teleop_env.spaces import ACTION_SIZE, ENVIRONMENT_STATE_FIELDS, OBSERVATION_SIZE
 
 NAMESPACE = "teleop_lerobot"
 
@@ -33,7 +34,9 @@ class LeRobotObservation(gym.ObservationWrapper):
         self.observation_space = gym.spaces.Dict(
             {
                 "agent_pos": gym.spaces.Box(-np.inf, np.inf, (n,), np.float32),
-                "environment_state": gym.spaces.Box(-np.inf, np.inf, (len(ENVIRONMENT_STATE),), np.float32),
+                "environment_state": gym.spaces.Box(
+                    -np.inf, np.inf, (len(ENVIRONMENT_STATE_FIELDS),), np.float32
+                ),
             }
         )
 
@@ -43,15 +46,18 @@ class LeRobotObservation(gym.ObservationWrapper):
         return super().reset(seed=seed, options=ours or None)
 
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
-        u = self.env.unwrapped
-        obj_id = u.task.obj_id
-        tdx, tdz = u.task.target_vector()
-        env_state = np.array([*u.data.xpos[obj_id], *u.data.xquat[obj_id], tdx, tdz], dtype=np.float32)
-        return {"agent_pos": np.asarray(observation, dtype=np.float32), "environment_state": env_state}
+        return {
+            "agent_pos": np.asarray(observation, dtype=np.float32),
+            "environment_state": self.env.unwrapped.environment_state(),
+        }
 
 
 def make(env_id: str, **kwargs) -> gym.Env:
-    return LeRobotObservation(gym.make(env_id, **kwargs).unwrapped)
+    """The environment with a dict observation, and a TimeLimit of its duration in pilot steps
+    (LeRobot's rollout reads ``_max_episode_steps``)."""
+    env = gym.make(env_id, **kwargs).unwrapped
+    wrapped = LeRobotObservation(env)
+    return gym.wrappers.TimeLimit(wrapped, env.max_episode_steps) if env.max_episode_steps else wrapped
 
 
 for _id in teleop_env.ENV_IDS:
@@ -61,7 +67,6 @@ for _id in teleop_env.ENV_IDS:
             id=f"{NAMESPACE}/{_name}",
             entry_point="teleop_env.lerobot_plugin:make",
             kwargs={"env_id": _id},
-            max_episode_steps=gym.spec(_id).max_episode_steps,
         )
 
 
@@ -71,13 +76,13 @@ class TeleopEnvConfig(EnvConfig):
     """``--env.type=teleop --env.task=Carry-DCM-v0``."""
 
     task: str | None = "Carry-DCM-v0"
-    fps: int = 50
+    fps: int = round(HMIParams().pilot_rate)
     episode_length: int | None = None  # pilot steps; None: the registration's limit
     features: dict[str, PolicyFeature] = field(
         default_factory=lambda: {
-            ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(7,)),
-            "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(20,)),
-            "environment_state": PolicyFeature(type=FeatureType.ENV, shape=(len(ENVIRONMENT_STATE),)),
+            ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(ACTION_SIZE,)),
+            "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(OBSERVATION_SIZE,)),
+            "environment_state": PolicyFeature(type=FeatureType.ENV, shape=(len(ENVIRONMENT_STATE_FIELDS),)),
         }
     )
     features_map: dict[str, str] = field(

@@ -96,7 +96,7 @@ class Mapping(Record):
                 raise TypeError(f"{cls.__name__}.lean_sets must be 'speed' or 'pitch', got {cls.lean_sets!r}")
             for kernel in ("locomotion_kernel", "feedback_kernel"):
                 if not isinstance(getattr(cls, kernel, None), numba.core.registry.CPUDispatcher):
-                    raise TypeError(f"{cls.__name__}.{kernel} must be a compiled kernel (teleop_env.records.jit)")
+                    raise TypeError(f"{cls.__name__}.{kernel} must be compiled with teleop_env.records.jit")
             _BY_TYPE[numba.from_dtype(cls.dtype)] = cls
 
     def __init__(self, robot: RobotParams, pilot: PilotParams, params: MappingParams, dt: float) -> None:

@@ -1,4 +1,4 @@
-"""DCM dynamic similarity with automatic payload compensation (Eqs. 11-13, model.md §3-4.2).
+"""DCM dynamic similarity with automatic payload compensation (Eqs. 11-13, docs/model.md §3-4.2).
 
 The robot tracks theta_des = theta* + theta_H and theta_des_dot = theta*_dot + (omega_R / omega_H)
 theta_H_dot with its wheel-position gains released, plus the feed-forward cart force

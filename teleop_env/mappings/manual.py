@@ -1,13 +1,13 @@
-"""Manual mapping (model.md §4.3): the DCM mapping without payload compensation. The robot's
-setpoint theta* balances only its own body and arms (model.md writes theta* = 0; our arms have
-mass, and balancing them is the robot's business, not the pilot's); the robot does not lean for
+"""Manual mapping (docs/model.md §4.3): the DCM mapping without payload compensation. The robot's
+setpoint theta* balances only its own body and arms (the paper's theta* = 0 for massless arms; ours
+have mass, and balancing them is the robot's business, not the pilot's); the robot does not lean for
 the payload, whose moment the pilot feels as an equivalent force and must lean back against:
 
     F_fb = F_fb^DCM(theta* = 0) + (gamma_H / gamma_R) M_ext^y / h_R,   M_ext^y = m_c g x_ee
 
 with x_ee of Eq. 8 at the upright linearisation point (theta = 0), switched on with the
-compensation trigger. Deviation from model.md §4.3 and the paper (which estimate M_ext^y from the
-known mass): m_c is the weight the hands measurably carry (the robot-object contact forces, the
+compensation trigger. Deviation from the paper (which estimates M_ext^y from the known mass):
+m_c is the weight the hands measurably carry (the robot-object contact forces, the
 controller's ``carried``), not the a-priori mass: the push comes as the robot takes the weight
 off its stand, not when the hands close on it, so that a pilot can lift by leaning back as the
 load comes on (with the a-priori mass, 200 N would push them while the robot still carries

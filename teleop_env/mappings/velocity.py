@@ -1,4 +1,4 @@
-"""Velocity mapping (the baseline, model.md §4.1): the pilot's lean commands the base velocity,
+"""Velocity mapping (the baseline, docs/model.md §4.1): the pilot's lean commands the base velocity,
 x_R_des_dot = k_v theta_H, low-pass filtered and saturated; the robot compensates the payload by
 itself (theta_des = theta*); locomotion haptics are neutral."""
 

@@ -87,7 +87,7 @@ class BodyModel:
 
     def torso_pitch_inertia(self) -> float:
         """The torso's own pitch inertia about its CoM, chosen so that the body has ``I_b``
-        about its CoM at the nominal height (model.md §1), kg m^2."""
+        about its CoM at the nominal height (docs/model.md §1), kg m^2."""
         p = self.p
         others = self.pitch_inertia(p.h_R_nom, torso_own=0.0)
         own = p.I_b - others

@@ -1,4 +1,4 @@
-"""Wheeled-inverted-pendulum linearisation of SATYRR's pitch dynamics (Eq. 1, model.md §3).
+"""Wheeled-inverted-pendulum linearisation of SATYRR's pitch dynamics (Eq. 1, docs/model.md §3).
 
 State q_R = [x_R, theta_R, x_R_dot, theta_R_dot]; input u, the total wheel force tau / r_w (N).
 The body (mass M, CoM at h above the axle, pitch inertia I_b(h) about its CoM) sits on two wheels

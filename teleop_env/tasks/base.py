@@ -26,7 +26,7 @@ class Start:
 class Task:
     name = "base"
     object_name = "box"
-    duration = 30.0  # s, episode length at registration
+    duration = 30.0  # s, episode length (TeleopEnv truncates after it)
     layout: ClassVar[dict[str, float]] = {}  # keyword arguments of scene_xml
     success_hold = 1.0  # s the success condition must hold
 

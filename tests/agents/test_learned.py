@@ -21,7 +21,7 @@ from agents.learned import (
     train_bc,
 )
 from teleop_env.apps import train
-from teleop_env.evaluation import run_episode
+from teleop_env.apps.jobs import run_episode
 from teleop_env.parallel import imap
 
 

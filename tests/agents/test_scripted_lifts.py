@@ -11,7 +11,7 @@ import pytest
 
 import agents.scripted
 from agents.scripted import CLOSE_GRIP_X, CLOSE_GRIP_Z, GRASP_ABOVE, ScriptedPilot
-from teleop_env.evaluation import run_episode
+from teleop_env.apps.jobs import run_episode
 from teleop_env.parallel import imap
 
 BAR = {

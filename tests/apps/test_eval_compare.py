@@ -12,7 +12,8 @@ import pytest
 
 from teleop_env.apps import compare
 from teleop_env.apps import eval as eval_app
-from teleop_env.evaluation import run_episode, summarize
+from teleop_env.apps.jobs import run_episode
+from teleop_env.evaluation import summarize
 
 
 def test_harness_metrics_equal_those_from_the_per_step_signals():

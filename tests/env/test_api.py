@@ -1,4 +1,4 @@
-"""The nine registered environments follow the Gymnasium API and the public contract."""
+"""The registered environments follow the Gymnasium API and the public contract."""
 
 from __future__ import annotations
 
@@ -24,7 +24,20 @@ def test_the_ids_are_registered():
     expected = {f"teleop/{t}-{m}-v0" for t in ("Carry", "BoxLift", "BarbellLift") for m in mappings}
     assert set(teleop_env.ENV_IDS) == expected
     assert expected <= set(gym.registry)
-    assert gym.spec("teleop/Carry-DCM-v0").max_episode_steps == 1500
+
+@pytest.mark.parametrize("pilot_rate", [50.0, 100.0])
+def test_an_episode_lasts_its_duration_at_any_pilot_rate(pilot_rate):
+    env = gym.make("teleop/Carry-DCM-v0", pilot_rate=pilot_rate, duration=0.2)
+    env.reset(seed=0)
+    u, steps, truncated = env.unwrapped, 0, False
+    while not truncated:
+        *_, terminated, truncated, info = env.step(np.zeros(7))
+        steps += 1
+        assert not terminated
+    assert steps * u.dt == pytest.approx(0.2) and info["time"] == pytest.approx(0.2)
+    with pytest.raises(ResetNeeded):
+        env.step(np.zeros(7))
+    assert gym.make("teleop/Carry-DCM-v0", pilot_rate=100.0).unwrapped.max_episode_steps == 3000  # 30 s
 
 
 @pytest.mark.parametrize("env_id", teleop_env.ENV_IDS)

@@ -22,7 +22,7 @@ def _python_substeps(u) -> tuple[float, list[float]]:
     F, felt = u._F, []
     for _ in range(u.n_substeps):
         body.step(u._hmi, F)
-        mapping.command(body, u._hmi, ctl.state, u._compensate, u.payload_mass, cmd)
+        mapping.command(body, u._hmi, ctl.state, u.trigger.on, u.payload_mass, cmd)
         d.ctrl[:] = ctl.compute(d.sensordata, cmd)
         mujoco.mj_step(m, d)
         F = haptics.push(mapping.feedback(body, ctl.state, ctl))
@@ -48,10 +48,11 @@ def test_the_compiled_loop_equals_the_parts_stepped_from_python(env_id: str) -> 
             twin = copy.deepcopy(u)
             obs, *_ = env.step(action)
             twin._hmi.array[:] = u._hmi.array  # the command env.step made of the action
-            twin._compensate = u._compensate
+            twin.trigger.on = u.trigger.on
             weights.append(u.mapping.dcm_weight)
             F, felt = _python_substeps(twin)
-            twin._measure_carried()  # once per pilot step, after the loop, as env.step does
+            if not twin.mapping.payload_in_setpoint:  # once per pilot step, after the loop, as env.step does
+                twin.contacts.update_carried(twin.dt)
             assert F == u._F
             assert u._log.F_peak[-1] == max(abs(f) for f in felt)  # the step's sums, kept in order
             assert u._log.F_sq[-1] == pytest.approx(sum(f * f for f in felt) / len(felt), rel=1e-12)
@@ -72,9 +73,9 @@ def test_the_loop_stops_at_a_blow_up() -> None:
     env = gym.make("teleop/Carry-DCM-v0")
     env.reset(seed=0)
     u = env.unwrapped
-    assert u._substeps(np.zeros(5)) == u.n_substeps
+    assert u._run_substeps() == u.n_substeps
     u.data.qvel[:] = 1e12  # as after a numerical explosion: MuJoCo resets the state at once
-    assert u._substeps(np.zeros(5)) == 0
+    assert u._run_substeps() == 0
     # MuJoCo reset the state and integrated that one step from it; nothing stepped it further.
     assert u.data.time == pytest.approx(u.model.opt.timestep)
     env.close()

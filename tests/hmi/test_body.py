@@ -21,7 +21,7 @@ def test_pendulum_falls_with_the_linearised_dynamics():
 
 
 def test_centre_of_pressure_and_force_hold_a_static_lean():
-    """theta_H = p_H / h_H - F / (m_H g) is an equilibrium (model.md §3)."""
+    """theta_H = p_H / h_H - F / (m_H g) is an equilibrium (docs/model.md §3)."""
     p = PilotParams()
     body = PilotBody(p, DT)
     F = 150.0

@@ -14,7 +14,7 @@ ARM_POSES = [(2.6, -1.0), (2.0, -0.8), (1.57, 0.0)]
 
 
 def test_paper_example_without_arm_mass():
-    """Massless arms reduce our setpoint to the paper's Eq. 9. model.md's example (-9.8 deg for 2.5 kg
+    """Massless arms reduce our setpoint to the paper's Eq. 9. docs/model.md's example (-9.8 deg for 2.5 kg
     with the arm horizontal) takes F_g = m_R g at h_R; our h_R is the CoM of the body without its
     wheels, whose moment m_body h_R is the exact one, which gives -10.3 deg."""
     p = RobotParams(m_upper_arm=1e-3, m_forearm=1e-3)

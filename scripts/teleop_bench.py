@@ -1,9 +1,0 @@
-#!/usr/bin/env python3
-"""Thin wrapper: the same as the `teleop-bench` console script."""
-
-import sys
-
-from teleop_env.apps.bench import main
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,40 @@
+"""The jobs the console apps run in worker processes or as Ray tasks: an episode of a pilot given
+by its spec (``agents.factory``). They live here, not in ``teleop_env``, which never imports the
+pilots: evaluation and recording take pilot objects."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from agents.factory import make_pilot
+from teleop_env.evaluation import Episode, rollout
+from teleop_env.recording import EpisodeLogger, RecordedEpisode
+
+
+def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None = None,
+                trace: bool = False) -> Episode:  # fmt: skip
+    """One episode of the pilot ``pilot_spec`` on ``env_id``, reset with ``seed``."""
+    import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
+
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        pilot, _ = make_pilot(pilot_spec, env, seed)
+        return rollout(env, pilot, seed, label=pilot_spec, trace=trace)
+    finally:
+        env.close()
+
+
+def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, video: tuple[str, ...] = (),
+                    video_size: tuple[int, int] = (96, 128)) -> RecordedEpisode:  # fmt: skip
+    """One episode of a pilot, as dataset frames: the job ``teleop-record`` runs in its workers."""
+    import teleop_env  # noqa: F401
+
+    logger = EpisodeLogger(gym.make(env_id, **env_kwargs), video=video, video_size=video_size)
+    try:
+        pilot, logger.pilot_info = make_pilot(pilot_spec, logger, seed)
+        obs, _ = logger.reset(seed=seed)
+        while logger.last is None:
+            obs = logger.step(pilot.act(obs))[0]
+        return logger.last
+    finally:
+        logger.close()
