@@ -1,5 +1,5 @@
-"""What every mapping shares: height retargeting (Eq. 4), direction-preserving arm retargeting,
-grip, and how the compiled loop finds a mapping's laws.
+"""What every mapping shares: height retargeting (Eq. 4), arm retargeting (joint angles 1:1 within
+the robot's ranges), grip, and how the compiled loop finds a mapping's laws.
 
 A mapping is a :class:`Mapping` subclass in a module of its own (docs/extending.md): its record
 fields are its constants and its state, and three compiled kernels are its laws,

@@ -11,7 +11,8 @@ m_c is the weight the hands measurably carry (the robot-object contact forces, t
 controller's ``carried``), not the a-priori mass: the push comes as the robot takes the weight
 off its stand, not when the hands close on it, so that a pilot can lift by leaning back as the
 load comes on (with the a-priori mass, 200 N would push them while the robot still carries
-nothing). 2.5 kg held 0.45 m out gives about 200 N, the force the paper's pilots resisted.
+nothing). 2.5 kg held at full reach (L_1 + L_2 = 0.41 m) gives 180-200 N (h_R 0.40-0.36 m), the
+force the paper's pilots resisted.
 """
 
 from __future__ import annotations
