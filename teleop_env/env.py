@@ -6,7 +6,7 @@ robot's contact sensing, the compensation trigger and the task's success and rew
 from __future__ import annotations
 
 import math
-import os
+import textwrap
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -18,7 +18,17 @@ from teleop_env.hmi import CompensationTrigger, HapticChannel, HMICommand, Pilot
 from teleop_env.loop import MJ_STEP, UNSTABLE_WARNINGS, LoopParts, StepSums, pilot_step
 from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
-from teleop_env.params import PARAMETER_GROUPS, G, HMIParams, PilotParams, Validated, resolve
+from teleop_env.params import (
+    PARAMETER_GROUPS,
+    G,
+    HMIParams,
+    PilotParams,
+    Validated,
+    check_duration,
+    payload_range,
+    resolve,
+)
+from teleop_env.rendering import CAMERAS, RENDER_MODES, SceneView
 from teleop_env.robot.sensing import ContactSensing
 from teleop_env.robot.sim import RobotSim
 from teleop_env.spaces import (
@@ -38,15 +48,13 @@ WARNING_NAMES = tuple(
 )
 REWARD_TERMS = ("progress", "success", "hold", "fall", "drop", "effort")
 """The reward's terms; each has its weight ``<term>_weight`` in :class:`~teleop_env.params.EpisodeParams`."""
-CAMERAS = ("tracking", "fpv")
-PAYLOAD_RANGE = (0.05, 6.0)  # kg: what the robot's arms and legs can hold (twice the paper's box)
 
 
 class TeleopEnv(gym.Env):
     """Placeholder; the full docstring is generated below from the field declarations."""
 
     metadata: ClassVar[dict[str, Any]] = {
-        "render_modes": ["human", "rgb_array"],
+        "render_modes": list(RENDER_MODES),
         "render_fps": round(HMIParams().pilot_rate),
     }
 
@@ -69,13 +77,6 @@ class TeleopEnv(gym.Env):
             raise ValueError(f"task must be one of {sorted(TASKS)}, got {task!r}")
         if mapping not in MAPPINGS:
             raise ValueError(f"mapping must be one of {sorted(MAPPINGS)}, got {mapping!r}")
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None, 'human' or 'rgb_array', got {render_mode!r}")
-        if camera not in CAMERAS:
-            raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
-        for name, size in (("width", width), ("height", height)):
-            if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= 4096:
-                raise ValueError(f"{name} must be a whole number of pixels in [1, 4096], got {size!r}")
         P = self._parameters(params, lean_limit_deg)
         self.task_name, self.mapping_name = task, mapping
         self.task = TASKS[task]()
@@ -83,11 +84,11 @@ class TeleopEnv(gym.Env):
         self.task.bind(self.sim)
         self.robot_params, self.pilot_params, self.hmi_params = P["robot"], P["pilot"], P["hmi"]
         self.mapping_params, self.episode_params = P["mapping_params"], P["episode"]
-        self._mass_range = self._payload_range(payload_mass, self.task.object_mass(P["scene"]))
+        self._mass_range = payload_range(payload_mass, self.task.object_mass(P["scene"]))
         dt = self.sim.model.opt.timestep
         self.n_substeps = max(1, round(1.0 / (self.hmi_params.pilot_rate * dt)))
         self.dt = self.n_substeps * dt
-        self.duration = self._duration(duration)
+        self.duration = float(self.task.duration) if duration is None else check_duration(duration)
         self.max_episode_steps = round(self.duration / self.dt) if math.isfinite(self.duration) else None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.body = PilotBody(self.pilot_params, dt)
@@ -104,7 +105,7 @@ class TeleopEnv(gym.Env):
         self._a_span = np.array([f.high - f.low for f in self.action_fields])
         self.render_mode, self.camera = render_mode, camera
         self.width, self.height = width, height
-        self._renderer = self._viewer = None
+        self._view = SceneView(self.sim, render_mode, width, height, camera)
         self._hmi = HMICommand()
         self._sums = StepSums()
         self._episode_over = True
@@ -237,29 +238,10 @@ class TeleopEnv(gym.Env):
         return np.array([values[f.name] for f in ENVIRONMENT_STATE_FIELDS], dtype=np.float32)
 
     def render(self):
-        if self.render_mode == "rgb_array":
-            if self._renderer is None:
-                self._renderer = mujoco.Renderer(self.sim.model, self.height, self.width)
-            self._renderer.update_scene(self.sim.data, camera=self.camera)
-            return self._renderer.render()
-        if self.render_mode == "human":
-            if self._viewer is None:
-                if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-                    # GLFW would end the whole process; this can be caught.
-                    raise RuntimeError("render_mode='human' needs a display: DISPLAY is not set")
-                from mujoco import viewer
-
-                self._viewer = viewer.launch_passive(self.sim.model, self.sim.data)
-            self._viewer.sync()
-        return None
+        return self._view.render()
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
+        self._view.close()
 
     # --- construction ----------------------------------------------------------------------
     @staticmethod
@@ -273,27 +255,6 @@ class TeleopEnv(gym.Env):
                 raise ValueError(f"lean_limit_deg must be a number, got {lean_limit_deg!r}")
             params["lean_limit"] = math.radians(lean_limit_deg)
         return resolve(given, params)
-
-    @staticmethod
-    def _payload_range(payload_mass, default: float) -> tuple[float, float]:
-        if payload_mass is None:
-            return (default, default)
-        lo, hi = (payload_mass, payload_mass) if np.isscalar(payload_mass) else payload_mass
-        for v in (lo, hi):
-            number = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            if not (number and PAYLOAD_RANGE[0] <= v <= PAYLOAD_RANGE[1]):
-                raise ValueError(f"payload_mass must lie in {list(PAYLOAD_RANGE)} kg, got {payload_mass!r}")
-        if lo > hi:
-            raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
-        return (float(lo), float(hi))
-
-    def _duration(self, duration: float | None) -> float:
-        """Episode length in s: the task's unless given (``math.inf``: no limit)."""
-        if duration is None:
-            return float(self.task.duration)
-        if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration > 0:
-            raise ValueError(f"duration must be a positive number of seconds (or math.inf), got {duration!r}")
-        return float(duration)
 
     # --- one pilot step --------------------------------------------------------------------
     def _command(self, action) -> int:
@@ -448,6 +409,11 @@ class TeleopEnv(gym.Env):
         }
 
 
+def _groups() -> str:
+    text = ", ".join(f"{k} ({c.__name__})" for k, c in PARAMETER_GROUPS.items())
+    return textwrap.fill(text, 100, initial_indent=" " * 8, subsequent_indent=" " * 8)
+
+
 def _weights() -> str:
     from teleop_env.params import EpisodeParams
 
@@ -503,9 +469,10 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
     Arguments
         task, mapping; payload_mass (kg, or (low, high) drawn per episode), lean_limit_deg,
         auto_trigger (the environment pulls the compensation trigger at a grasp), duration (s),
-        render_mode, width, height, camera ({", ".join(CAMERAS)}); the parameter objects
-        {", ".join(f"{k} ({c.__name__})" for k, c in PARAMETER_GROUPS.items())} of
-        ``teleop_env.params``; and any field of those as a keyword of its own (K_fb, F_max,
+        render_mode, width, height, camera ({", ".join(CAMERAS)}); the parameter objects of
+        ``teleop_env.params``,
+{_groups()};
+        and any field of those as a keyword of its own (K_fb, F_max,
         beta_z, k_v, latency, pilot_rate, mass_error, box_mass, progress_weight, ...). A keyword
         that disagrees with a parameter object given with it raises ``ValueError``.
 

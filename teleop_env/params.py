@@ -444,3 +444,32 @@ def resolve(given: dict[str, Validated | None], fields: dict[str, Any]) -> dict[
                 )
         out[group] = obj
     return out
+
+
+PAYLOAD_RANGE = (0.05, 6.0)
+"""kg: the payload masses an environment takes, what the robot's arms and legs can hold (more than
+twice the paper's 2.5 kg)."""
+
+
+def payload_range(payload_mass: Any, default: float) -> tuple[float, float]:
+    """(low, high) of the payload mass drawn per episode, kg: ``default`` for None, a number for
+    itself, or a (low, high) pair; anything outside ``PAYLOAD_RANGE`` raises ``ValueError``."""
+    if payload_mass is None:
+        return (default, default)
+    pair = payload_mass if isinstance(payload_mass, tuple | list) else (payload_mass, payload_mass)
+    if len(pair) != 2:
+        raise ValueError(f"payload_mass must be a mass in kg or a (low, high) pair, got {payload_mass!r}")
+    for v in pair:
+        number = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        if not (number and PAYLOAD_RANGE[0] <= v <= PAYLOAD_RANGE[1]):
+            raise ValueError(f"payload_mass must lie in {list(PAYLOAD_RANGE)} kg, got {payload_mass!r}")
+    if pair[0] > pair[1]:
+        raise ValueError(f"payload_mass range must be (low, high), got {payload_mass!r}")
+    return (float(pair[0]), float(pair[1]))
+
+
+def check_duration(duration: Any) -> float:
+    """An episode duration in s: a positive number, or ``math.inf`` for no limit."""
+    if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration > 0:
+        raise ValueError(f"duration must be a positive number of seconds (or math.inf), got {duration!r}")
+    return float(duration)

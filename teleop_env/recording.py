@@ -25,7 +25,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from teleop_env.env import CAMERAS
+from teleop_env.rendering import CAMERAS
 from teleop_env.robot.controller import JOINTS, RobotCommand
 from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 
