@@ -40,7 +40,8 @@ def _loop_sources() -> bytes:
     """The source of everything the compiled loop calls (numba's disk cache watches only the file
     of the cached function, loop.py, so a mapping's record type carries this digest instead)."""
     root = Path(__file__).resolve().parents[1]
-    files = [root / "loop.py", root / "records.py", *sorted(root.glob("*/*.py"))]
+    files = [root / "loop.py", root / "records.py", root / "params.py"]
+    files += sorted(f for part in ("hmi", "mappings", "robot") for f in (root / part).glob("*.py"))
     return b"".join(f.read_bytes() for f in files)
 
 
