@@ -1,5 +1,6 @@
 """Pilots by name, for the command-line tools: ``scripted:expert``, ``scripted:novice``,
-``replay:DATASET`` (the episode is the seed), ``sb3:PATH``, ``bc:PATH``."""
+``replay:DATASET`` (the episode is the seed), ``sb3:PATH``, ``bc:PATH``, and a person:
+``human:gamepad[:MAP]``, ``human:keyboard``, ``human:events:FILE`` (:mod:`agents.human`)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from typing import Any
 
 import gymnasium as gym
 
-PILOT_KINDS = ("scripted", "replay", "sb3", "bc")
+PILOT_KINDS = ("scripted", "replay", "sb3", "bc", "human")
 
 
 def parse_spec(spec: str) -> tuple[str, str]:
@@ -17,7 +18,17 @@ def parse_spec(spec: str) -> tuple[str, str]:
         raise ValueError(f"pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {spec!r}")
     if kind in ("replay", "sb3", "bc") and not arg:
         raise ValueError(f"{kind} pilots need a path: {kind}:PATH, got {spec!r}")
+    if kind == "human":
+        from agents.devices import check_device_spec
+
+        check_device_spec(arg)
     return kind, arg
+
+
+def is_human(spec: str) -> bool:
+    """Whether the spec names a person at a device (who flies in this process, one episode after
+    another, rather than in workers)."""
+    return spec.partition(":")[0] == "human"
 
 
 def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]:
@@ -28,6 +39,12 @@ def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]
 
         profile = arg or "expert"
         return ScriptedPilot(env, profile, seed=seed), {"kind": "scripted", "profile": profile}
+    if kind == "human":
+        from agents.devices import open_device
+        from agents.human import HumanPilot
+
+        pilot = HumanPilot(env, open_device(arg), spec=spec)
+        return pilot, pilot.describe()
     if kind == "replay":
         from agents.replay import ReplayPilot
 

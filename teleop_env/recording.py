@@ -3,8 +3,10 @@
 :class:`TeleopRecorder` wraps any ``teleop/*`` environment. Every step becomes one frame at the
 pilot rate: what the pilot saw (``observation.state``) and did (``action``), where the object and
 target are, the robot's state, the haptic force, the robot command the mapping produced, the
-reward, and the full MuJoCo state for exact replay. Each saved episode also gets a line in
-``meta/teleop_episodes.jsonl`` (env ID and keyword arguments, seed, pilot, metrics, versions).
+reward, and the full MuJoCo state for exact replay. A pilot may add features of its own (a
+person's device inputs): pass it as ``frame_source``. Each saved episode also gets a line in
+``meta/teleop_episodes.jsonl`` (env ID and keyword arguments, seed, pilot, how it ended, metrics,
+versions).
 ``close()`` (or leaving the ``with`` block) finalizes the dataset; call it in a ``finally``.
 """
 
@@ -19,7 +21,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import gymnasium as gym
 import mujoco
@@ -39,8 +41,22 @@ def _feature(names: tuple[str, ...] | list[str], dtype: str = "float32") -> dict
     return {"dtype": dtype, "shape": (len(names),), "names": list(names)}
 
 
-def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128)) -> dict:
-    """The dataset's features for an environment, declared once from its field names."""
+class FrameSource(Protocol):
+    """Something that adds its own values to every frame (a pilot recording its device inputs)."""
+
+    def frame_features(self) -> dict[str, dict[str, Any]]:
+        """LeRobot feature declarations (dtype, shape, names) of the values it adds."""
+        ...
+
+    def frame_values(self) -> dict[str, np.ndarray]:
+        """Its values for the frame being logged (the step whose action it just gave)."""
+        ...
+
+
+def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
+             extra: dict[str, dict[str, Any]] | None = None) -> dict:  # fmt: skip
+    """The dataset's features for an environment, declared once from its field names, with the
+    ``extra`` features of a frame source."""
     u = env.unwrapped
     n_state = mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     feats = {
@@ -64,6 +80,10 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
             "shape": (*video_size, 3),
             "names": ["height", "width", "channels"],
         }
+    for name, feature in (extra or {}).items():
+        if name in feats or name == "task":
+            raise ValueError(f"extra frame feature {name!r} clashes with a recorded feature")
+        feats[name] = feature
     return feats
 
 
@@ -104,6 +124,7 @@ class RecordedEpisode:
     seed: int | None
     options: dict | None
     pilot: dict[str, Any]
+    ended: str = "terminated"  # or "truncated", or the reason given to EpisodeLogger.end_episode
 
 
 class EpisodeLogger(gym.Wrapper):
@@ -111,16 +132,20 @@ class EpisodeLogger(gym.Wrapper):
     passes it as a :class:`RecordedEpisode` to :meth:`on_episode` (and keeps it in ``last``).
 
     ``video`` names cameras to render (``"fpv"``, ``"tracking"``) at ``video_size`` (height,
-    width); ``pilot`` describes the pilot for the metadata (settable per episode)."""
+    width); ``pilot`` describes the pilot for the metadata (settable per episode);
+    ``frame_source`` adds its :meth:`~FrameSource.frame_values` to every frame."""
 
     def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
-                 pilot: dict[str, Any] | None = None) -> None:  # fmt: skip
+                 pilot: dict[str, Any] | None = None,
+                 frame_source: FrameSource | None = None) -> None:  # fmt: skip
         super().__init__(env)
         u = env.unwrapped
         self.video = tuple(video)
         self.pilot_info = pilot or {}
+        self.frame_source = frame_source
         self.task_text = f"{u.task_name} with the {u.mapping_name} mapping"
-        self._features = features(env, self.video, video_size)
+        extra = frame_source.frame_features() if frame_source is not None else None
+        self._features = features(env, self.video, video_size, extra)
         self._video_size = video_size
         self._renderers: dict[str, mujoco.Renderer] = {}  # made at the first frame: a recorder that
         # only writes episodes collected elsewhere never renders
@@ -148,10 +173,24 @@ class EpisodeLogger(gym.Wrapper):
         self._obs = obs
         if done:
             metrics = info.get("episode_metrics") or self.env.unwrapped.episode_metrics()
-            self.last = RecordedEpisode(self._frames, metrics, self._seed, self._options, self.pilot_info)
-            self._frames = []
-            self.on_episode(self.last)
+            self._finish(metrics, "terminated" if terminated else "truncated")
         return obs, reward, terminated, truncated, info
+
+    def end_episode(self, reason: str) -> RecordedEpisode | None:
+        """End the episode at the last step taken, at the caller's word (``reason``, e.g. an
+        emergency stop): its last frame is marked done and it is passed on like any other (None
+        if no step was taken). Reset before stepping again."""
+        if self._obs is None or not self._frames:
+            return None
+        self._frames[-1]["next.done"] = np.array([True])
+        self._obs = None
+        return self._finish(self.env.unwrapped.episode_metrics(), reason)
+
+    def _finish(self, metrics: dict[str, float], ended: str) -> RecordedEpisode:
+        self.last = RecordedEpisode(self._frames, metrics, self._seed, self._options, self.pilot_info, ended)
+        self._frames = []
+        self.on_episode(self.last)
+        return self.last
 
     def on_episode(self, episode: RecordedEpisode) -> None:
         """Called with every finished episode."""
@@ -181,6 +220,8 @@ class EpisodeLogger(gym.Wrapper):
             "mujoco_state": self._state.copy(),
             "task": self.task_text,
         }
+        if self.frame_source is not None:
+            frame.update(self.frame_source.frame_values())
         for cam in self.video:
             if cam not in self._renderers:
                 self._renderers[cam] = mujoco.Renderer(m, *self._video_size)
@@ -212,8 +253,9 @@ class TeleopRecorder(EpisodeLogger):
     """Logs every step of every episode of a teleop environment to a LeRobot dataset.
 
     ``resume=True`` appends to the dataset at ``root`` (LeRobot's ``resume``), else ``root`` must
-    not exist. ``only_success`` drops episodes that did not succeed. ``video``, ``video_size`` and
-    ``pilot`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the per-episode metadata.
+    not exist. ``only_success`` drops episodes that did not succeed. ``video``, ``video_size``,
+    ``pilot`` and ``frame_source`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the
+    per-episode metadata.
     :meth:`write` also saves episodes collected elsewhere (in workers, by
     ``teleop_env.apps.jobs.collect_episode``).
     """
@@ -230,8 +272,9 @@ class TeleopRecorder(EpisodeLogger):
         video_size: tuple[int, int] = (96, 128),
         pilot: dict[str, Any] | None = None,
         env_kwargs: dict[str, Any] | None = None,
+        frame_source: FrameSource | None = None,
     ) -> None:
-        super().__init__(env, video=video, video_size=video_size, pilot=pilot)
+        super().__init__(env, video=video, video_size=video_size, pilot=pilot, frame_source=frame_source)
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
         u = env.unwrapped
@@ -273,6 +316,8 @@ class TeleopRecorder(EpisodeLogger):
             "seed": episode.seed,
             "reset_options": episode.options,
             "pilot": episode.pilot,
+            "ended": episode.ended,
+            "frames": len(episode.frames),
             "episode_metrics": {k: (None if not np.isfinite(v) else v) for k, v in episode.metrics.items()},
             "versions": versions(),
             "git_commit": git_commit(),

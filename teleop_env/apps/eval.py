@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from agents.factory import is_human, parse_spec
 from teleop_env import parallel
 
 
@@ -20,7 +21,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--env", required=True, help="comma-separated environment IDs")
     p.add_argument(
-        "--pilot", default="scripted:expert", help="comma-separated pilots: scripted:PROFILE, replay:DATASET"
+        "--pilot",
+        default="scripted:expert",
+        help="comma-separated pilots: scripted:PROFILE, replay:DATASET, sb3:PATH, bc:PATH, human:DEVICE",
     )
     p.add_argument("--seeds", type=int, default=10, help="episodes per environment and pilot")
     p.add_argument("--seed", type=int, default=0, help="first seed")
@@ -41,12 +44,23 @@ def main(argv: list[str] | None = None) -> int:
         if args.seeds < 1:
             raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
-        jobs = [(e, pl, args.seed + k, kwargs) for e in envs for pl in pilots for k in range(args.seeds)]
+        for pl in pilots:
+            parse_spec(pl)
+        seeds = [args.seed + k for k in range(args.seeds)]
+        machine = [pl for pl in pilots if not is_human(pl)]
+        jobs = [(e, pl, seed, kwargs) for e in envs for pl in machine for seed in seeds]
         results: dict = {}
         for ep in parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-eval",
                                 progress=not args.no_progress):  # fmt: skip
             results.setdefault((ep.env_id, ep.pilot), []).append(ep)
-    except (ValueError, TypeError, json.JSONDecodeError) as err:
+        for e in envs:  # a person flies in this process, with the live view if their device is live
+            for pl in (pl for pl in pilots if is_human(pl)):
+                from teleop_env.apps.pilot import fly
+
+                results[(e, pl)] = fly(e, pl, seeds, env_kwargs=kwargs).episodes
+                if not results[(e, pl)]:
+                    raise ValueError(f"{pl} flew no episode of {e} to the end")
+    except (ValueError, TypeError, RuntimeError, json.JSONDecodeError) as err:  # RuntimeError: no device
         print(f"teleop-eval: {err}", file=sys.stderr)
         return 2
     table = rows(results)

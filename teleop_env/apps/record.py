@@ -15,7 +15,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from agents.factory import parse_spec
+from agents.factory import is_human, parse_spec
 from teleop_env import parallel
 
 
@@ -38,6 +38,8 @@ def record(args: argparse.Namespace) -> int:
         shutil.rmtree(out)
     kwargs = json.loads(args.kwargs) if args.kwargs else {}
     first = len(read_sidecar(out)) if args.resume and out.exists() else 0
+    if is_human(args.pilot):
+        return _record_person(args, out, kwargs, first)
     # Episodes run in the workers (or here); this process alone writes the dataset, in seed order.
     recorder = TeleopRecorder(
         gym.make(args.env, **kwargs), out, resume=args.resume and out.exists(),
@@ -59,6 +61,25 @@ def record(args: argparse.Namespace) -> int:
     return 0
 
 
+def _record_person(args: argparse.Namespace, out: Path, kwargs: dict, first: int) -> int:
+    """A person (human:DEVICE) records in this process, with the live view if their device is live."""
+    from teleop_env.apps.pilot import fly, report
+
+    if args.workers != 1 or args.ray is not None:
+        print("teleop-record: a person flies in this process: --workers and --ray ignored", file=sys.stderr)
+    options = {"resume": args.resume and out.exists(), "only_success": args.only_success,
+               "video": tuple(args.video)}  # fmt: skip
+    seeds = [args.seed + first + k for k in range(args.episodes)]
+    try:
+        result = fly(args.env, args.pilot, seeds, env_kwargs=kwargs, record=out, recorder_options=options)
+    except KeyboardInterrupt:
+        print("teleop-record: interrupted; keeping the completed episodes", file=sys.stderr)
+        return 130
+    report(result)
+    print(f"teleop-record: {out}: {len(result.episodes)} episode(s) flown, {result.saved} in all")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="teleop-record", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -67,7 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--pilot",
         default="scripted:expert",
-        help="scripted:expert|scripted:noisy|scripted:novice|replay:DATASET",
+        help="scripted:expert|scripted:noisy|scripted:novice|replay:DATASET|sb3:PATH|bc:PATH|"
+        "human:gamepad|human:keyboard|human:events:FILE",
     )
     p.add_argument("--episodes", type=int, default=1)
     p.add_argument("--out", required=True, help="dataset folder")
@@ -85,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         return record(args)
-    except (ValueError, TypeError, json.JSONDecodeError) as err:
+    except (ValueError, TypeError, RuntimeError, json.JSONDecodeError) as err:  # RuntimeError: no device
         print(f"teleop-record: {err}", file=sys.stderr)
         return 2
 

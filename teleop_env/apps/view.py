@@ -1,0 +1,277 @@
+"""The live view: MuJoCo's offscreen frames of the tracking camera, blitted into a pygame window
+beside the heads-up display (:mod:`teleop_env.apps.hud`).
+
+The scene is rendered with ``mujoco.Renderer``: in software on machines without a GPU, tens to
+hundreds of ms a frame. With an offscreen GL (EGL, OSMesa: a context a thread can own) it renders in
+a thread of its own from a copy of the state, so that a slow frame never holds up the simulation;
+with GLFW (a desktop's GPU) it renders in the loop. Either way the session asks for a frame only
+every few pilot steps (:class:`~teleop_env.apps.pacing.RenderSchedule`) and redraws the display
+between.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import threading
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from agents.devices.pygame_io import import_pygame, no_display_reason
+from teleop_env.apps.hud import Hud, HudPainter
+
+HUD_WIDTH = 330  # px
+
+
+class ViewError(RuntimeError):
+    """The live view cannot open (no display, no window): one line for the person."""
+
+
+QUALITIES = ("fast", "full")
+FAST_OFF = ("mjRND_SHADOW", "mjRND_REFLECTION")  # with multisampling: 7x the time of a frame in software
+
+
+def view_model(model: mujoco.MjModel, quality: str) -> mujoco.MjModel:
+    """A copy of the model to render from: ``fast`` leaves out multisampling (and the renderer
+    shadows and reflections, :func:`_configure`); the simulation's model is not touched."""
+    if quality not in QUALITIES:
+        raise ValueError(f"view quality must be one of {QUALITIES}, got {quality!r}")
+    m = copy.deepcopy(model)
+    if quality == "fast":
+        m.vis.quality.offsamples = 0
+    return m
+
+
+def _configure(renderer: mujoco.Renderer, quality: str) -> mujoco.Renderer:
+    if quality == "fast":
+        for flag in FAST_OFF:
+            renderer.scene.flags[getattr(mujoco.mjtRndFlag, flag)] = 0
+    return renderer
+
+
+def offscreen_gl() -> bool:
+    """Whether MuJoCo renders through a GL context a thread can create for itself (EGL, OSMesa)."""
+    from mujoco import gl_context
+
+    backend = getattr(gl_context, "GLContext", None)
+    return backend is not None and any(k in backend.__module__ for k in ("egl", "osmesa"))
+
+
+class InlineScene:
+    """Renders when asked, in the caller's thread."""
+
+    threaded = False
+
+    def __init__(self, model: mujoco.MjModel, size: tuple[int, int], camera: str, quality: str) -> None:
+        self.renderer, self.camera = _configure(mujoco.Renderer(model, *size), quality), camera
+        self.ms = float("nan")
+        self._image: np.ndarray | None = None
+
+    @property
+    def busy(self) -> bool:
+        return False
+
+    def request(self, data: mujoco.MjData) -> bool:
+        t = time.perf_counter()
+        self.renderer.update_scene(data, camera=self.camera)
+        self._image = self.renderer.render()
+        self.ms = (time.perf_counter() - t) * 1e3
+        return True
+
+    def take(self) -> np.ndarray | None:
+        image, self._image = self._image, None
+        return image
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+class ThreadedScene:
+    """Renders in a thread of its own (which owns the GL context), from a copy of the state taken
+    when asked; one frame at a time, so a request while it is busy is declined."""
+
+    threaded = True
+
+    def __init__(self, model: mujoco.MjModel, size: tuple[int, int], camera: str, quality: str) -> None:
+        self.model, self.size, self.camera, self.quality = model, size, camera, quality
+        self._kind = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._state = np.empty(mujoco.mj_stateSize(model, self._kind))
+        self._wake, self._ready = threading.Event(), threading.Event()
+        self._lock = threading.Lock()
+        self._busy = self._stop = False
+        self._image: np.ndarray | None = None
+        self.error: BaseException | None = None
+        self.ms = float("nan")
+        self._thread = threading.Thread(target=self._run, name="scene-renderer", daemon=True)
+        self._thread.start()
+        self._ready.wait()
+        if self.error is not None:
+            raise ViewError(f"cannot render the scene: {self.error}")
+
+    @property
+    def busy(self) -> bool:
+        return self._busy
+
+    def request(self, data: mujoco.MjData) -> bool:
+        if self._busy:
+            return False
+        if self.error is not None:
+            raise ViewError(f"the scene renderer stopped: {self.error}")
+        mujoco.mj_getState(self.model, data, self._state, self._kind)
+        self._busy = True
+        self._wake.set()
+        return True
+
+    def take(self) -> np.ndarray | None:
+        with self._lock:
+            image, self._image = self._image, None
+        return image
+
+    def close(self) -> None:
+        self._stop = True
+        self._wake.set()
+        self._thread.join(timeout=5.0)
+
+    def _run(self) -> None:
+        try:
+            renderer = _configure(mujoco.Renderer(self.model, *self.size), self.quality)
+            data = mujoco.MjData(self.model)
+        except Exception as err:  # reported to the main thread as one line
+            self.error = err
+            self._ready.set()
+            return
+        self._ready.set()
+        try:
+            while True:
+                self._wake.wait()
+                self._wake.clear()
+                if self._stop:
+                    break
+                t = time.perf_counter()
+                mujoco.mj_setState(self.model, data, self._state, self._kind)
+                mujoco.mj_forward(self.model, data)
+                renderer.update_scene(data, camera=self.camera)
+                image = renderer.render()
+                with self._lock:
+                    self._image = image
+                ms = (time.perf_counter() - t) * 1e3
+                self.ms = ms if self.ms != self.ms else 0.8 * self.ms + 0.2 * ms
+                self._busy = False
+        except Exception as err:
+            self.error = err
+        finally:
+            renderer.close()
+
+
+class LiveView:
+    """A window of ``scene_size`` (width, height) px of the scene, rendered at ``render_size``
+    (height, width) and ``quality`` (:data:`QUALITIES`) and scaled, beside the HUD panel."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        *,
+        render_size: tuple[int, int] = (240, 320),
+        scene_size: tuple[int, int] = (640, 480),
+        camera: str = "tracking",
+        quality: str = "fast",
+        caption: str = "teleop-pilot",
+    ) -> None:
+        model = view_model(model, quality)
+        reason = no_display_reason()
+        if reason is not None:
+            raise ViewError(f"the live view needs a window, and there is {reason}")
+        pg = import_pygame()
+        try:
+            pg.display.init()
+            pg.font.init()
+            pg.display.set_caption(caption)
+            self.window = pg.display.set_mode((scene_size[0] + HUD_WIDTH, scene_size[1]))
+        except pg.error as err:
+            raise ViewError(f"cannot open the live view's window: {err}") from None
+        self.pg, self.camera = pg, camera
+        self.scene_rect = pg.Rect(0, 0, *scene_size)
+        self.panel_rect = pg.Rect(scene_size[0], 0, HUD_WIDTH, scene_size[1])
+        self.painter = HudPainter(pg)
+        self.render_size = render_size
+        try:
+            self.scene = (ThreadedScene if offscreen_gl() else InlineScene)(
+                model, render_size, camera, quality
+            )
+        except Exception:
+            pg.display.quit()
+            raise
+        self.threaded = self.scene.threaded
+        self._scene: Any = None
+        self._frames: deque[float] = deque(maxlen=30)  # display update times, s
+        self._scenes: deque[float] = deque(maxlen=10)  # new scene frame times, s
+        self.frames_drawn = self.scenes_rendered = 0
+
+    @property
+    def scene_ms(self) -> float:
+        """Time to render a scene frame, ms (a running mean)."""
+        return self.scene.ms
+
+    def render_scene(self, data: mujoco.MjData, wait: bool = False) -> bool:
+        """Ask for a frame of the scene as ``data`` is now (declined while one is being made);
+        ``wait``: until it is made."""
+        asked = self.scene.request(data)
+        while wait and self.scene.busy:
+            time.sleep(0.005)
+        return asked
+
+    def _pick_up(self) -> None:
+        image = self.scene.take()
+        if image is None:
+            return
+        h, w = self.render_size
+        surface = self.pg.image.frombuffer(image.tobytes(), (w, h), "RGB")
+        self._scene = self.pg.transform.scale(surface, self.scene_rect.size)
+        self._scenes.append(time.perf_counter())
+        self.scenes_rendered += 1
+
+    def draw(self, hud: Hud) -> None:
+        """Redraw the window: the newest scene frame, its overlays and the HUD panel."""
+        self._pick_up()
+        hud.view_fps, hud.scene_fps, hud.scene_ms = self.fps, self.scene_fps, self.scene_ms
+        if self._scene is not None:
+            self.window.blit(self._scene, self.scene_rect)
+        else:
+            self.window.fill((0, 0, 0), self.scene_rect)
+        self.painter.overlay(self.window, self.scene_rect, hud)
+        self.painter.panel(self.window, self.panel_rect, hud)
+        self.pg.display.flip()
+        self._frames.append(time.perf_counter())
+        self.frames_drawn += 1
+
+    @property
+    def fps(self) -> float:
+        """Display updates per second, over the last 30."""
+        return _rate(self._frames)
+
+    @property
+    def scene_fps(self) -> float:
+        """New scene frames per second, over the last 10."""
+        return _rate(self._scenes)
+
+    def save(self, path: str | Path) -> Path:
+        """The window as it is now, as an image file (PNG by its suffix)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.pg.image.save(self.window, os.fspath(path))
+        return path
+
+    def close(self) -> None:
+        self.scene.close()
+        self.pg.display.quit()
+
+
+def _rate(times: deque[float]) -> float:
+    if len(times) < 2 or times[-1] <= times[0]:
+        return float("nan")
+    return (len(times) - 1) / (times[-1] - times[0])
