@@ -15,7 +15,7 @@ balance their own: they choose a lean, and the postural reflex of the learned pi
 - ``squat`` (a trigger, 0..1) -> h_H from standing (h_H_nom) to the deepest squat (h_H_min), at
   most ``squat_rate``. It picks up the squat the body has: the trigger takes over only once its
   position meets the body's squat (a pilot starts an episode, or takes over, in whatever squat
-  the robot is, not at the trigger's rest).
+  the robot is, not at the trigger's rest; a body on tiptoe, above any squat, is taken at rest).
 - ``arm_raise``, ``elbow`` (the other stick) -> the rates of the shoulder (phi_1 falls as the arms
   rise) and the elbow (phi_2 falls as it flexes), at most ``arm_rate``: released, the arms stay.
 - buttons: ``grip`` toggles the hands, ``compensate`` held is trigger_left, ``dcm`` toggles
@@ -160,8 +160,8 @@ class HumanPilot:
                 self.device.rumble(0.0)
         self.F_slow = felt_force(self.F_slow, o["F_hmi"], self.dt, self.tuning.force_tau)
         person = self.assist is None or self.controls.held("takeover") or self.stopped
-        if not self._synced or not person:
-            self._follow_body(o)  # bumpless: the command starts from where the body is
+        if not self._synced or not person or not self.in_control:
+            self._follow_body(o)  # bumpless: the command starts from where the body is now
         for press in presses if person and not self.stopped else ():
             if press == "grip":
                 self.grip = 0.0 if self.grip > 0.5 else 1.0
@@ -283,7 +283,7 @@ class HumanPilot:
             h_target = p.h_H_nom - squat * (p.h_H_nom - p.h_H_min)
             if not self.squat_engaged:  # pick up: engaged once the trigger meets the body's squat
                 side = math.copysign(1.0, h_target - self.h_cmd)
-                met = abs(h_target - self.h_cmd) < SQUAT_PICKUP
+                met = abs(h_target - self.h_cmd) < SQUAT_PICKUP or (squat == 0.0 and self.h_cmd > p.h_H_nom)
                 self.squat_engaged = met or (self.squat_side is not None and side != self.squat_side)
                 self.squat_side = side
             if self.squat_engaged:

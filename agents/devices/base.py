@@ -16,12 +16,14 @@ class DeviceError(RuntimeError):
 @dataclass
 class StepClock:
     """Where a pilot is in its session: pilot steps since it started, the episode (0-based, -1
-    before the first) and the steps since that episode began; ``dt`` the pilot step, s."""
+    before the first) and the steps since that episode began; ``dt`` the pilot step, s. ``idle``:
+    polled in the pause before the episode, not at one of its steps."""
 
     dt: float
     session_step: int = 0
     episode: int = -1
     episode_step: int = 0
+    idle: bool = False
 
 
 class Device(Protocol):

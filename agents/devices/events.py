@@ -70,11 +70,12 @@ def parse_event(obj: Any, where: str) -> TimedEvent:
     fields = EVENT_FIELDS[kind]
     unknown = sorted(set(obj) - set(fields) - set(TIMING) - {"type"})
     if unknown:
-        raise EventsError(f"{where}: unknown keys {unknown} for a {kind} event")
+        raise EventsError(f"{where}: unknown keys {unknown} for {_article(kind)} {kind} event")
     for name, types in fields.items():
         value = obj.get(name)
         if isinstance(value, bool) or not isinstance(value, types):
-            raise EventsError(f"{where}: a {kind} event needs '{name}' ({_type_name(types)}), got {value!r}")
+            raise EventsError(f"{where}: {_article(kind)} {kind} event needs '{name}' ({_type_name(types)}), "
+                              f"got {value!r}")
     if kind == "axis" and not -1.0 <= obj["value"] <= 1.0:
         raise EventsError(f"{where}: axis value must be in [-1, 1], got {obj['value']}")
     step, t, episode = obj.get("step"), obj.get("t"), obj.get("episode")
@@ -172,6 +173,10 @@ class EventsDevice:
 
     def close(self) -> None:
         pass
+
+
+def _article(word: str) -> str:
+    return "an" if word[0] in "aeiou" else "a"
 
 
 def _type_name(types: Any) -> str:

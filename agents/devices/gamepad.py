@@ -18,6 +18,7 @@ class GamepadDevice:
     live = True
 
     def __init__(self, index: int = 0, pad_map: str | None = None) -> None:
+        chosen = DeviceMap.load(pad_map) if pad_map else None  # a bad map is refused, pad or no pad
         pygame = import_pygame()
         pygame.joystick.init()
         count = pygame.joystick.get_count()
@@ -33,7 +34,7 @@ class GamepadDevice:
         self.joystick.init()
         self.pad_name = self.joystick.get_name()
         self.instance_id = self.joystick.get_instance_id()
-        self.pad_map = DeviceMap.load(pad_map) if pad_map else map_for_pad(self.pad_name)
+        self.pad_map = chosen or map_for_pad(self.pad_name)
         self.maps = (self.pad_map,)
         self.name = "gamepad"
         self.description = (

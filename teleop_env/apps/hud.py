@@ -68,6 +68,7 @@ class Hud:
     rtf: float = math.nan
     realtime: bool = True
     keeping_up: bool = True
+    squat_note: str = ""  # what the squat control does now (picks up the body's squat)
     hint: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -126,7 +127,7 @@ class HudPainter:
         lo, hi = h.h_R_range
         self._bar(surface, x + half + 10, y, half, lo, hi, h.h_R, ROBOT, centre=lo, marker=h.h_R_des)
         self._text(surface, x + half + 10, y + 16, f"h_R {h.h_R:.3f} m")
-        y = self._row(surface, x, y + 16, f"{h.x_R_dot:+5.2f} m/s")
+        y = self._row(surface, x, y + 16, f"{h.x_R_dot:+5.2f} m/s", h.squat_note, MARK)
 
         y = self._title(surface, x, y, "HANDS, COMPENSATION")
         hands = f"object {'HELD' if h.grasped else 'not held'}, hands {'closed' if h.grip > 0.5 else 'open'}"

@@ -71,8 +71,10 @@ class Session:
         realtime: bool = True,
         assist_factory: Callable[[int], Any] | None = None,
         say: Callable[[str], None] = print,
+        screenshot: tuple[Path, float] | None = None,
     ) -> None:
         self.env, self.pilot, self.env_id, self.seeds = env, pilot, env_id, seeds
+        self.screenshot, self.screenshot_taken = screenshot, False  # (path, s into the first episode)
         self.view, self.realtime, self.assist_factory, self.say = view, realtime, assist_factory, say
         u = env.unwrapped
         self.u = u
@@ -149,6 +151,7 @@ class Session:
                 if rendered or steps % 2 == 0:
                     self._fill(hud, info)
                     self.view.draw(hud)
+                self._maybe_screenshot(k, info)
             self.schedule.measured(time.perf_counter() - t0, rendered)
             if terminated or truncated:
                 outcome = (
@@ -162,6 +165,16 @@ class Session:
                 )
                 return self._end(k, seed, info, outcome, steps, hud)
             self.pacer.wait()
+
+    def _maybe_screenshot(self, k: int, info: dict) -> None:
+        if self.screenshot is None or self.screenshot_taken or k > 0 or info["time"] < self.screenshot[1]:
+            return
+        self.view.render_scene(self.u.data, wait=True)  # the scene as it is now, not a few steps ago
+        self._fill(self._last_hud, info)
+        self.view.draw(self._last_hud)
+        self.say(f"teleop-pilot: screenshot {self.view.save(self.screenshot[0])} at t = {info['time']:.2f} s")
+        self.screenshot_taken = True
+        self.pacer.start()  # the wait for that frame is not the simulation's lateness
 
     @property
     def _records(self) -> bool:
@@ -249,6 +262,11 @@ class Session:
         hud.person, hud.stopped = p.in_control, p.stopped
         hud.rtf, hud.keeping_up = self.pacer.recent_rtf, self.pacer.keeping_up()
         hud.render_every = self.schedule.k
+        hud.squat_note = ""
+        if p.in_control and not p.stopped and not getattr(p, "squat_engaged", True):
+            pp = p.pilot_params
+            share = min(max((pp.h_H_nom - p.h_cmd) / (pp.h_H_nom - pp.h_H_min), 0.0), 1.0)
+            hud.squat_note = f"squat held: {self.labels.get('squat', 'squat')} at {share:.0%} takes it"
 
 
 def fly(
@@ -265,6 +283,7 @@ def fly(
     render_size: tuple[int, int] = (240, 320),
     quality: str = "fast",
     screenshot: Path | None = None,
+    screenshot_at: float | None = None,
     save_events: Path | None = None,
     hold: float = 0.0,
     say: Callable[[str], None] = print,
@@ -277,7 +296,8 @@ def fly(
     import gymnasium as gym
 
     import teleop_env
-    from teleop_env.apps.view import LiveView
+    from agents.devices.pygame_io import no_display_reason
+    from teleop_env.apps.view import LiveView, ViewError
 
     if env_id not in teleop_env.ENV_IDS:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {env_id!r}")
@@ -296,8 +316,13 @@ def fly(
         raise
     closers: list[Callable[[], None]] = [pilot.close, env.close]
     try:
-        _warm_up(env_id, kwargs)
         live = pilot.device.live
+        if view is None:
+            view = live
+        if view and no_display_reason() is not None:
+            raise ViewError(f"the live view needs a window, and there is {no_display_reason()}")
+        _warm_up(env_id, kwargs)
+        import teleop_env.evaluation  # now, not seconds into the end of the first episode
         if realtime is None:
             realtime = live
         if realtime is False and live:
@@ -306,8 +331,6 @@ def fly(
         pilot.assist_spec = assist
         for line in pilot.help_lines():
             say(line)
-        if view is None:
-            view = live
         live_view = None
         if view:
             live_view = LiveView(
@@ -342,6 +365,7 @@ def fly(
             realtime=realtime,
             assist_factory=assist_factory,
             say=say,
+            screenshot=(screenshot, screenshot_at) if screenshot and screenshot_at is not None else None,
         )
         try:
             result = session.run()
@@ -350,7 +374,7 @@ def fly(
                 write_events(save_events, pilot.events, pilot.device.maps[0].name)
                 say(f"teleop-pilot: wrote {len(pilot.events)} device events to {save_events}")
         if live_view is not None:
-            if screenshot is not None:
+            if screenshot is not None and not session.screenshot_taken:
                 say(f"teleop-pilot: screenshot {live_view.save(screenshot)}")
             end = time.perf_counter() + hold
             while time.perf_counter() < end:
@@ -399,7 +423,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="teleop-pilot", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    p.add_argument("--env", required=True, help="environment ID, e.g. teleop/Carry-DCM-v0")
+    p.add_argument("--env", help="environment ID, e.g. teleop/Carry-DCM-v0 (required)")
     p.add_argument(
         "--device", default="gamepad", help="gamepad[:MAP], keyboard or events:FILE (default gamepad)"
     )
@@ -417,12 +441,15 @@ def main(argv: list[str] | None = None) -> int:
         help="fast: no shadows, reflections or multisampling (7x faster in software)",
     )
     p.add_argument("--screenshot", type=Path, help="save the window at the end (PNG)")
+    p.add_argument("--screenshot-at", type=float, help="save it at this time of the first episode instead, s")
     p.add_argument("--save-events", type=Path, help="write the device events to this file (--device events:)")
     p.add_argument("--hold", type=float, default=0.0, help="keep the window open this long at the end, s")
     args = p.parse_args(argv)
     # Software GL (llvmpipe) would take every core for the scene: leave one to the simulation.
     os.environ.setdefault("LP_NUM_THREADS", str(max(1, (os.cpu_count() or 2) - 1)))
     try:
+        if not args.env:
+            raise ValueError("--env is required, e.g. --env teleop/Carry-DCM-v0")
         if args.episodes < 1:
             raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
         try:
@@ -449,6 +476,7 @@ def main(argv: list[str] | None = None) -> int:
             render_size=(h, w),
             quality=args.view_quality,
             screenshot=args.screenshot,
+            screenshot_at=args.screenshot_at,
             save_events=args.save_events,
             hold=args.hold,
         )
