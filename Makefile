@@ -3,7 +3,7 @@
 VENV := .venv
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint
+.PHONY: demo test lint xvfb
 
 $(STAMP): pyproject.toml
 	@py=python3.12; $$py -c '' 2>/dev/null || py="env PYENV_VERSION=3.12 python3.12"; \
@@ -18,7 +18,17 @@ demo: $(STAMP)
 	MUJOCO_GL=egl HF_HUB_OFFLINE=1 $(VENV)/bin/teleop-compare --task Carry \
 	  --pilots scripted:expert,scripted:novice --seeds 3 --workers 2 --out out/compare
 
-test: $(STAMP)
+# The live-view test opens a real window under a virtual X server (Debian's xvfb): installed here
+# when missing (as root, or with passwordless sudo); without it that one test skips, saying why.
+xvfb:
+	@command -v Xvfb >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then sudo=; elif sudo -n true 2>/dev/null; then sudo=sudo; else sudo=none; fi; \
+	  if [ "$$sudo" = none ] || ! command -v apt-get >/dev/null 2>&1; then \
+	    echo "make: Xvfb is missing and cannot be installed here: the live-view test will skip"; \
+	  else $$sudo apt-get update -qq && $$sudo apt-get install -y -qq xvfb >/dev/null \
+	    || echo "make: installing xvfb failed: the live-view test will skip"; fi; }
+
+test: $(STAMP) xvfb
 	$(VENV)/bin/ruff check .
 	MUJOCO_GL=egl HF_HUB_OFFLINE=1 $(VENV)/bin/python -m pytest -q
 

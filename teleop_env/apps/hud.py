@@ -213,7 +213,7 @@ class HudPainter:
     # --- pieces -------------------------------------------------------------------------------
     def _title(self, surface: Any, x: int, y: int, text: str) -> int:
         surface.blit(self.small.render(text, True, DIM), (x, y))
-        return y + 15
+        return y + 17
 
     def _text(self, surface: Any, x: int, y: int, text: str, colour=TEXT, font=None) -> int:
         font = font or self.font

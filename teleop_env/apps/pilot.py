@@ -34,6 +34,8 @@ from teleop_env.apps.hud import Hud
 from teleop_env.apps.pacing import Pacer, RenderSchedule
 
 IDLE_HZ = 30  # how often the device is read while the session waits for the next episode
+THREADED_EVERY = 3  # pilot steps, at least, between scene frames asked of a threaded renderer
+DRAW_SHARE = 0.4  # of the pilot step's time the display may take, on average
 HINT = "e-stop: {estop}   restart: {reset}   quit: {quit}"
 
 
@@ -116,7 +118,7 @@ class Session:
 
     # --- one episode --------------------------------------------------------------------------
     def _episode(self, k: int, seed: int) -> str:
-        env, pilot, u = self.env, self.pilot, self.u
+        env, pilot = self.env, self.pilot
         obs, info = env.reset(seed=seed)
         pilot.reset(seed)
         hud = self._hud(k, seed, info)
@@ -143,12 +145,8 @@ class Session:
             pilot.send_feedback({name: info[name] for name in pilot.feedback_features})
             rendered = False
             if self.view is not None:
-                # a new scene frame every few steps, none while behind real time (a threaded
-                # renderer competes for the CPU); the display at 25 Hz either way
-                if self.schedule.due() and not (self.view.threaded and self.pacer.lag > u.dt):
-                    rendered = self.view.render_scene(u.data)
-                    self._renders += rendered
-                if rendered or steps % 2 == 0:
+                rendered = self._scene_frame(steps)
+                if rendered or steps % self._draw_every() == 0:
                     self._fill(hud, info)
                     self.view.draw(hud)
                 self._maybe_screenshot(k, info)
@@ -165,6 +163,27 @@ class Session:
                 )
                 return self._end(k, seed, info, outcome, steps, hud)
             self.pacer.wait()
+
+    def _scene_frame(self, steps: int) -> bool:
+        """Ask for a new scene frame when it is due: a threaded renderer whenever it is idle (at most
+        every THREADED_EVERY steps, none while behind real time: it competes for the CPU), one in
+        the loop every k-th step, k from the measured costs (RenderSchedule)."""
+        view, u = self.view, self.u
+        if view.threaded:
+            due = steps % THREADED_EVERY == 0 and not view.scene.busy and self.pacer.lag < u.dt
+        else:
+            due = self.schedule.due()
+        asked = due and view.render_scene(u.data)
+        self._renders += asked
+        return asked
+
+    def _draw_every(self) -> int:
+        """Pilot steps between display updates: 2 (25 Hz) unless an update takes more than
+        DRAW_SHARE of a step's time (up to 10, 5 Hz)."""
+        cost = self.view.draw_ms / 1e3
+        if self.realtime and cost == cost:
+            return min(max(math.ceil(cost / (DRAW_SHARE * self.u.dt)), 2), 10)
+        return 2
 
     def _maybe_screenshot(self, k: int, info: dict) -> None:
         if self.screenshot is None or self.screenshot_taken or k > 0 or info["time"] < self.screenshot[1]:
@@ -323,6 +342,7 @@ def fly(
             raise ViewError(f"the live view needs a window, and there is {no_display_reason()}")
         _warm_up(env_id, kwargs)
         import teleop_env.evaluation  # now, not seconds into the end of the first episode
+
         if realtime is None:
             realtime = live
         if realtime is False and live:
@@ -438,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
         "--view-quality",
         default="fast",
         choices=("fast", "full"),
-        help="fast: no shadows, reflections or multisampling (7x faster in software)",
+        help="fast: no shadows, reflections or multisampling (several times faster in software)",
     )
     p.add_argument("--screenshot", type=Path, help="save the window at the end (PNG)")
     p.add_argument("--screenshot-at", type=float, help="save it at this time of the first episode instead, s")

@@ -22,10 +22,11 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from agents.devices.pygame_io import import_pygame, no_display_reason
+from agents.devices.pygame_io import HEADLESS_DRIVERS, import_pygame, no_display_reason
 from teleop_env.apps.hud import Hud, HudPainter
 
 HUD_WIDTH = 330  # px
+OVERLAY_STRIP = 34  # px: the overlays' text at the top and the bottom of the scene
 
 
 class ViewError(RuntimeError):
@@ -33,7 +34,7 @@ class ViewError(RuntimeError):
 
 
 QUALITIES = ("fast", "full")
-FAST_OFF = ("mjRND_SHADOW", "mjRND_REFLECTION")  # with multisampling: 7x the time of a frame in software
+FAST_OFF = ("mjRND_SHADOW", "mjRND_REFLECTION")  # with multisampling: 4-9x the time of a frame in software
 
 
 def view_model(model: mujoco.MjModel, quality: str) -> mujoco.MjModel:
@@ -186,6 +187,8 @@ class LiveView:
         reason = no_display_reason()
         if reason is not None:
             raise ViewError(f"the live view needs a window, and there is {reason}")
+        if os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            os.environ.setdefault("SDL_VIDEODRIVER", "x11")  # no Wayland probe (and its stderr line)
         pg = import_pygame()
         try:
             pg.display.init()
@@ -193,7 +196,13 @@ class LiveView:
             pg.display.set_caption(caption)
             self.window = pg.display.set_mode((scene_size[0] + HUD_WIDTH, scene_size[1]))
         except pg.error as err:
-            raise ViewError(f"cannot open the live view's window: {err}") from None
+            where = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            raise ViewError(f"cannot open the live view's window on display {where!r}: {err}") from None
+        driver = pg.display.get_driver()
+        if driver in HEADLESS_DRIVERS and os.environ.get("SDL_VIDEODRIVER") != driver:
+            pg.display.quit()  # SDL fell back to an invisible window: the display is not there
+            display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            raise ViewError(f"cannot open the live view's window: no display answers at {display!r}")
         self.pg, self.camera = pg, camera
         self.scene_rect = pg.Rect(0, 0, *scene_size)
         self.panel_rect = pg.Rect(scene_size[0], 0, HUD_WIDTH, scene_size[1])
@@ -211,6 +220,7 @@ class LiveView:
         self._frames: deque[float] = deque(maxlen=30)  # display update times, s
         self._scenes: deque[float] = deque(maxlen=10)  # new scene frame times, s
         self.frames_drawn = self.scenes_rendered = 0
+        self.draw_ms = float("nan")  # a running mean of a display update, ms
 
     @property
     def scene_ms(self) -> float:
@@ -225,19 +235,23 @@ class LiveView:
             time.sleep(0.005)
         return asked
 
-    def _pick_up(self) -> None:
+    def _pick_up(self) -> bool:
         image = self.scene.take()
         if image is None:
-            return
+            return False
         h, w = self.render_size
         surface = self.pg.image.frombuffer(image.tobytes(), (w, h), "RGB")
         self._scene = self.pg.transform.scale(surface, self.scene_rect.size)
         self._scenes.append(time.perf_counter())
         self.scenes_rendered += 1
+        return True
 
     def draw(self, hud: Hud) -> None:
-        """Redraw the window: the newest scene frame, its overlays and the HUD panel."""
-        self._pick_up()
+        """Redraw the window: the newest scene frame, its overlays and the HUD panel. Without a
+        new scene frame only the panel and the overlays' strips go to the screen (pushing the
+        whole window through X takes ~16 ms under Xvfb)."""
+        t = time.perf_counter()
+        new = self._pick_up()
         hud.view_fps, hud.scene_fps, hud.scene_ms = self.fps, self.scene_fps, self.scene_ms
         if self._scene is not None:
             self.window.blit(self._scene, self.scene_rect)
@@ -245,9 +259,18 @@ class LiveView:
             self.window.fill((0, 0, 0), self.scene_rect)
         self.painter.overlay(self.window, self.scene_rect, hud)
         self.painter.panel(self.window, self.panel_rect, hud)
-        self.pg.display.flip()
-        self._frames.append(time.perf_counter())
+        if new or hud.outcome or self.frames_drawn == 0:
+            self.pg.display.flip()
+        else:
+            r = self.scene_rect
+            strips = [self.pg.Rect(r.x, r.y, r.width, OVERLAY_STRIP),
+                      self.pg.Rect(r.x, r.bottom - OVERLAY_STRIP, r.width, OVERLAY_STRIP)]  # fmt: skip
+            self.pg.display.update([self.panel_rect, *strips])
+        now = time.perf_counter()
+        self._frames.append(now)
         self.frames_drawn += 1
+        ms = (now - t) * 1e3
+        self.draw_ms = ms if self.frames_drawn == 1 else 0.9 * self.draw_ms + 0.1 * ms
 
     @property
     def fps(self) -> float:
