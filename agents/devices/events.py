@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -74,8 +75,9 @@ def parse_event(obj: Any, where: str) -> TimedEvent:
     for name, types in fields.items():
         value = obj.get(name)
         if isinstance(value, bool) or not isinstance(value, types):
-            raise EventsError(f"{where}: {_article(kind)} {kind} event needs '{name}' ({_type_name(types)}), "
-                              f"got {value!r}")
+            raise EventsError(
+                f"{where}: {_article(kind)} {kind} event needs '{name}' ({_type_name(types)}), got {value!r}"
+            )
     if kind == "axis" and not -1.0 <= obj["value"] <= 1.0:
         raise EventsError(f"{where}: axis value must be in [-1, 1], got {obj['value']}")
     step, t, episode = obj.get("step"), obj.get("t"), obj.get("episode")
@@ -162,7 +164,7 @@ class EventsDevice:
                 ready = e.idle or (not clock.idle and e.due(clock.dt) <= clock.episode_step)
             (due if ready else keep).append(e)
         self._pending = keep
-        return [e.event for e in due]
+        return [e.event for e in due] + _window_closed()
 
     @property
     def exhausted(self) -> bool:
@@ -173,6 +175,15 @@ class EventsDevice:
 
     def close(self) -> None:
         pass
+
+
+def _window_closed() -> list[dict[str, Any]]:
+    """A quit event if a live view's window was closed (its events are read, and dropped, so
+    that the window stays responsive); nothing without a window."""
+    pygame = sys.modules.get("pygame")
+    if pygame is None or not pygame.display.get_init():
+        return []
+    return [{"type": "quit"}] if any(e.type == pygame.QUIT for e in pygame.event.get()) else []
 
 
 def _article(word: str) -> str:

@@ -353,6 +353,8 @@ def fly(
             say(line)
         live_view = None
         if view:
+            # Software GL (llvmpipe) would take every core for the scene: leave one to the simulation.
+            os.environ.setdefault("LP_NUM_THREADS", str(max(1, (os.cpu_count() or 2) - 1)))
             live_view = LiveView(
                 env.unwrapped.model, render_size=render_size, caption=f"teleop-pilot: {env_id} ({pilot_spec})"
             )
@@ -396,9 +398,9 @@ def fly(
         if live_view is not None:
             if screenshot is not None and not session.screenshot_taken:
                 say(f"teleop-pilot: screenshot {live_view.save(screenshot)}")
-            end = time.perf_counter() + hold
-            while time.perf_counter() < end:
-                live_view.pg.event.pump()
+            end, pg = time.perf_counter() + hold, live_view.pg
+            # until the window is closed (SDL also turns SIGINT and SIGTERM into that event)
+            while time.perf_counter() < end and not any(e.type == pg.QUIT for e in pg.event.get()):
                 time.sleep(0.05)
         if record is not None:
             result.saved = target.dataset.num_episodes
@@ -465,8 +467,6 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--save-events", type=Path, help="write the device events to this file (--device events:)")
     p.add_argument("--hold", type=float, default=0.0, help="keep the window open this long at the end, s")
     args = p.parse_args(argv)
-    # Software GL (llvmpipe) would take every core for the scene: leave one to the simulation.
-    os.environ.setdefault("LP_NUM_THREADS", str(max(1, (os.cpu_count() or 2) - 1)))
     try:
         if not args.env:
             raise ValueError("--env is required, e.g. --env teleop/Carry-DCM-v0")

@@ -20,6 +20,7 @@ import pytest
 
 import teleop_env  # noqa: F401
 from agents.devices.controls import CONTROL_NAMES
+from agents.devices.pygame_io import import_pygame
 from teleop_env.apps import pilot as app
 
 REPO = Path(__file__).resolve().parents[2]
@@ -288,7 +289,8 @@ def test_the_live_window_shows_the_scene_and_the_display(xvfb, tmp_path):
     display, screen = xvfb
     events = write_events(tmp_path / "e.jsonl", [{"t": 0.2, "type": "axis", "axis": 1, "value": -0.5}])
     shot = tmp_path / "shot.png"
-    env = {**{k: v for k, v in os.environ.items() if k not in NO_DISPLAY}, "DISPLAY": display}
+    env = {**{k: v for k, v in os.environ.items() if k not in NO_DISPLAY}, "DISPLAY": display,
+           "PYTHONUNBUFFERED": "1"}  # fmt: skip
     cmd = [
         sys.executable,
         "-m",
@@ -304,20 +306,22 @@ def test_the_live_window_shows_the_scene_and_the_display(xvfb, tmp_path):
         "--hold",
         "20",
     ]
-    proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        out = []
-        for line in proc.stdout:  # real time: 2 s of flight, then the window holds its last frame
-            out.append(line)
-            if line.startswith("teleop-pilot: screenshot"):
-                break
-        assert shot.exists(), "".join(out) + proc.stderr.read()
-        time.sleep(0.5)
-        screen_px = read_xwd(screen)
-    finally:
-        proc.terminate()
-        proc.wait(timeout=30)
-    import pygame
+    with subprocess.Popen(
+        cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    ) as proc:
+        try:
+            out = []
+            for line in proc.stdout:  # real time: 2 s of flight, then the window holds its last frame
+                out.append(line)
+                if line.startswith("teleop-pilot: screenshot"):
+                    break
+            assert shot.exists(), "".join(out) + proc.stderr.read()
+            time.sleep(0.5)
+            screen_px = read_xwd(screen)
+        finally:
+            proc.terminate()  # SDL makes it a quit event: the window closes, the app ends
+            assert proc.wait(timeout=30) == 0
+    pygame = import_pygame()
 
     saved = pygame.surfarray.array3d(pygame.image.load(str(shot))).transpose(1, 0, 2)
     panel = np.all(screen_px == BG, axis=2)  # the HUD panel's background, on the X server's screen
