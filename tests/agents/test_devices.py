@@ -146,3 +146,91 @@ def test_written_events_read_back(tmp_path):
         (0, 3, False, {"type": "axis", "axis": 1, "value": 0.25}),
         (0, 4, True, {"type": "quit"}),
     ]
+
+
+@pytest.fixture
+def pygame_dummy(monkeypatch):
+    """pygame on SDL's dummy video driver, with a window (the live view's) open."""
+    from agents.devices.pygame_io import import_pygame
+
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    pg = import_pygame()
+    pg.display.init()
+    pg.display.set_mode((64, 48))
+    yield pg
+    pg.display.quit()
+
+
+def test_the_keyboard_reads_presses_and_releases_from_the_window(pygame_dummy):
+    from agents.devices.keyboard import KeyboardDevice
+
+    pg = pygame_dummy
+    device = KeyboardDevice()
+    for kind in (pg.KEYDOWN, pg.KEYUP):
+        pg.event.post(pg.event.Event(kind, key=pg.K_w, mod=0, unicode="w", scancode=26))
+    pg.event.post(pg.event.Event(pg.JOYBUTTONDOWN, button=0, instance_id=0, joy=0))  # not the keyboard's
+    pg.event.post(pg.event.Event(pg.QUIT))
+    events = device.poll(StepClock(dt=0.02))
+    assert events == [{"type": "key_down", "key": "w"}, {"type": "key_up", "key": "w"}, {"type": "quit"}]
+
+
+class FakeJoystick:
+    """What pygame.joystick.Joystick offers, for a pad that is not there."""
+
+    def __init__(self, index: int) -> None:
+        self.rumbles: list[tuple] = []
+
+    def init(self) -> None: ...
+
+    def quit(self) -> None: ...
+
+    def get_name(self) -> str:
+        return "Xbox Series X Controller"
+
+    def get_instance_id(self) -> int:
+        return 7
+
+    def get_numaxes(self) -> int:
+        return 6
+
+    def get_numbuttons(self) -> int:
+        return 11
+
+    def rumble(self, low: float, high: float, duration: int) -> bool:
+        self.rumbles.append((low, high, duration))
+        return True
+
+    def stop_rumble(self) -> None:
+        self.rumbles.append((0.0, 0.0, 0))
+
+
+def test_the_gamepad_translates_its_events_rumbles_and_stops_when_unplugged(pygame_dummy, monkeypatch):
+    from agents.devices import open_device
+
+    pg = pygame_dummy
+    monkeypatch.setattr(pg.joystick, "get_count", lambda: 1)
+    monkeypatch.setattr(pg.joystick, "Joystick", FakeJoystick)
+    device = open_device("gamepad")
+    assert device.pad_map.name == "xbox" and "Xbox Series X Controller" in device.description
+    pg.event.post(pg.event.Event(pg.JOYAXISMOTION, axis=1, value=-0.5, instance_id=7, joy=0))
+    pg.event.post(pg.event.Event(pg.JOYAXISMOTION, axis=1, value=0.9, instance_id=3, joy=1))  # another pad
+    pg.event.post(pg.event.Event(pg.JOYBUTTONDOWN, button=1, instance_id=7, joy=0))
+    pg.event.post(pg.event.Event(pg.JOYDEVICEREMOVED, instance_id=7))
+    events = device.poll(StepClock(dt=0.02))
+    assert events == [{"type": "axis", "axis": 1, "value": -0.5}, {"type": "button_down", "button": 1},
+                      {"type": "estop"}]  # fmt: skip
+    assert not device.connected and device.rumble(0.5) is False  # gone: nothing more is sent
+    assert device.joystick.rumbles == []
+
+
+def test_the_gamepad_rumble_follows_the_strength(pygame_dummy, monkeypatch):
+    from agents.devices.gamepad import RUMBLE_MS, GamepadDevice
+
+    pg = pygame_dummy
+    monkeypatch.setattr(pg.joystick, "get_count", lambda: 1)
+    monkeypatch.setattr(pg.joystick, "Joystick", FakeJoystick)
+    device = GamepadDevice(pad_map="generic")
+    assert device.pad_map.name == "generic"
+    assert device.rumble(0.4) and device.rumble(1.7) and device.can_rumble
+    device.rumble(0.0)
+    assert device.joystick.rumbles == [(0.4, 0.4, RUMBLE_MS), (1.0, 1.0, RUMBLE_MS), (0.0, 0.0, 0)]

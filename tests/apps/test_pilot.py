@@ -246,6 +246,62 @@ def test_eval_and_record_take_a_person(tmp_path, capsys):
     assert "1 in all" in capsys.readouterr().out
 
 
+class LivePad:
+    """A pad a person holds (the session waits for them between episodes), scripted: events by
+    (episode, step), and by episode for the pause before it."""
+
+    live = True
+    name = "livepad"
+    description = "a scripted live pad"
+
+    def __init__(self, steps: dict[tuple[int, int], list[dict]], pauses: dict[int, list[dict]]) -> None:
+        from agents.devices.controls import DeviceMap
+
+        self.maps = (DeviceMap.load("xbox"),)
+        self.steps, self.pauses = steps, pauses
+        self.rumbles: list[float] = []
+
+    def poll(self, clock) -> list[dict]:
+        if clock.idle:
+            return self.pauses.pop(clock.episode, [])
+        return self.steps.pop((clock.episode, clock.episode_step), [])
+
+    def rumble(self, strength: float) -> bool:
+        self.rumbles.append(strength)
+        return True
+
+    def close(self) -> None:
+        pass
+
+
+def test_an_estop_ends_the_episode_and_the_person_starts_the_next():
+    from agents.human import HumanPilot
+    from teleop_env.recording import EpisodeLogger
+
+    press = [{"type": "button_down", "button": 1}, {"type": "button_up", "button": 1}]  # B: e-stop
+    start = [{"type": "button_down", "button": 7}, {"type": "button_up", "button": 7}]  # START
+    pad = LivePad({(0, 5): [{"type": "axis", "axis": 1, "value": -1.0}, *press]}, {1: start})
+    episodes, rumbles = [], []
+
+    class Logger(EpisodeLogger):
+        def on_episode(self, episode) -> None:
+            episodes.append(episode)
+            rumbles.append(pad.rumbles[-1])
+
+    env = Logger(gym.make(ENV, duration=0.2))
+    pilot = HumanPilot(env, pad)
+    lines: list[str] = []
+    result = app.Session(env, pilot, ENV, [0, 1], realtime=True, say=lines.append).run()
+    assert result.outcomes == ["EMERGENCY STOP", "TIME UP"] and len(result.episodes) == 2
+    assert [e.ended for e in episodes] == ["estop", "truncated"]
+    assert [len(e.frames) for e in episodes] == [5, 10]  # stopped before its sixth step was taken
+    assert bool(episodes[0].frames[-1]["next.done"][0])
+    assert rumbles[0] == 0.0 and not pad.pauses  # the rumble stopped; START was read in the pause
+    assert any("press START / Menu for episode 2/2" in line for line in lines)
+    assert result.rtf == pytest.approx(1.0, abs=0.1)  # real time, the pause left out
+    env.close()
+
+
 # --- the real window, under a virtual X server ----------------------------------------------------
 
 
