@@ -188,6 +188,11 @@ class HumanPilot:
             self.device.rumble(strength)
             self._rumble_at, self._rumble_sent = step, strength
 
+    @property
+    def episode_over(self) -> bool:
+        """After an emergency stop: a rollout ends the episode there."""
+        return self.stopped
+
     def take_request(self) -> str | None:
         """The strongest of the session requests made since the last call (quit > estop > reset)."""
         for r in REQUESTS:

@@ -48,6 +48,12 @@ class ReplayPilot:
     def reset(self, seed: int | None = None) -> None:
         self.i = 0
 
+    @property
+    def episode_over(self) -> bool:
+        """Whether every recorded action has been played (an episode a person ended with an
+        emergency stop ends here, not where the environment would have ended it)."""
+        return self.i >= len(self.actions)
+
     def act(self, observation: np.ndarray) -> np.ndarray:
         if self.i >= len(self.actions):
             raise IndexError(f"the recorded episode has only {len(self.actions)} actions")

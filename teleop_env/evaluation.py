@@ -25,7 +25,9 @@ class Episode:
 
 
 class Pilot(Protocol):
-    """What every pilot offers (agents/: scripted, replayed, learned; a person's device)."""
+    """What every pilot offers (agents/: scripted, replayed, learned; a person's device). A pilot
+    may also end an episode itself: ``episode_over`` true after an action (a recording played to
+    its end, a person's emergency stop)."""
 
     def reset(self, seed: int | None = None) -> None: ...
 
@@ -41,7 +43,7 @@ def rollout(env: gym.Env, pilot: Pilot, seed: int, label: str = "", trace: bool 
         obs, _, terminated, truncated, info = env.step(pilot.act(obs))
         if trace:
             rows.append(info)
-        if terminated or truncated:
+        if terminated or truncated or getattr(pilot, "episode_over", False):
             break
     metrics = env.unwrapped.episode_metrics()
     columns = {k: np.array([r[k] for r in rows]) for k in TRACE_KEYS} if trace else {}

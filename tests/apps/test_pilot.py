@@ -34,7 +34,8 @@ def write_events(path: Path, lines: list[dict]) -> Path:
 
 
 # An xbox pad: the assisting pilot flies until the left trigger (axis 2) is held; the person then
-# leans forward (left stick, axis 1), raises the arms (right stick, axis 4) and lets go.
+# leans forward (left stick, axis 1), raises the arms (right stick, axis 4) and lets go; in the
+# second episode they take over, press RB (Hybrid's switch), hand back, and stop it after 1 s.
 SESSION = [
     {"episode": 0, "t": 0.3, "type": "axis", "axis": 2, "value": 1.0},
     {"episode": 0, "t": 0.3, "type": "axis", "axis": 1, "value": -0.6},
@@ -45,6 +46,8 @@ SESSION = [
     {"episode": 1, "step": 10, "type": "button_down", "button": 5},
     {"episode": 1, "step": 11, "type": "button_up", "button": 5},
     {"episode": 1, "step": 30, "type": "axis", "axis": 2, "value": -1.0},
+    {"episode": 1, "step": 50, "type": "button_down", "button": 1},  # B: emergency stop
+    {"episode": 1, "step": 51, "type": "button_up", "button": 1},
 ]
 
 
@@ -146,16 +149,18 @@ def test_a_session_is_a_lerobot_dataset_that_replays_exactly(session):
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from agents.replay import ReplayPilot
+    from teleop_env.evaluation import rollout
     from teleop_env.recording import read_sidecar
 
     root, _ = session
     ds = LeRobotDataset(f"local/{root.name}", root=root, video_backend="pyav")
-    assert ds.num_episodes == 2 and len(ds) == 150
+    assert ds.num_episodes == 2 and len(ds) == 75 + 50
     assert ds.features["human.device_input"]["names"] == list(CONTROL_NAMES)
     assert ds.features["human.intervention"]["dtype"] == "bool"
     meta = read_sidecar(root)
     assert [m["pilot"]["kind"] for m in meta] == ["human", "human"]
     assert meta[0]["pilot"]["assist"] == "scripted:expert" and meta[0]["env_kwargs"] == {"duration": 1.5}
+    assert [m["ended"] for m in meta] == ["truncated", "estop"] and [m["frames"] for m in meta] == [75, 50]
     hf = ds.hf_dataset.with_format("numpy")
     episode = np.asarray(hf["episode_index"])
     for e in (0, 1):
@@ -169,10 +174,11 @@ def test_a_session_is_a_lerobot_dataset_that_replays_exactly(session):
             assert np.array_equal(obs, states[i]), (e, i)
             obs, reward, _, truncated, _ = env.step(pilot.act(obs))
             assert np.float32(reward) == rewards[i], (e, i)
-        assert truncated
+        assert truncated == (e == 0) and pilot.episode_over  # episode 1 ended at the e-stop
+        assert rollout(env, ReplayPilot(root, e), seed).metrics["duration"] == pytest.approx(len(rows) * 0.02)
         env.close()
         flown = np.ravel(np.stack(hf["human.intervention"])[rows])
-        expected = np.zeros(75, bool)
+        expected = np.zeros(len(rows), bool)
         if e == 0:
             expected[15:35] = True  # t = 0.3 to 0.7 s: the left trigger held
         else:
@@ -190,12 +196,13 @@ def test_the_recorded_device_inputs_and_saved_events(session):
     takeover, dcm = CONTROL_NAMES.index("takeover"), CONTROL_NAMES.index("dcm")
     assert inputs[9, takeover] == 0.0 and inputs[10, takeover] == 1.0 and inputs[30, takeover] == 0.0
     assert inputs[10, dcm] == 1.0 and inputs[11, dcm] == 0.0  # RB pressed for one step
-    header, events = read_events(saved)  # the session's own events, as it consumed them: the same stream
-    assert header["map"] == "xbox" and len(events) == len(SESSION)
+    header, events = read_events(saved)  # the events as the session consumed them: the same stream
+    consumed = SESSION[:-1]  # but the last release: the session ended at the stop before it
+    assert header["map"] == "xbox" and len(events) == len(consumed)
     assert [e.event for e in events] == [
-        {k: v for k, v in s.items() if k not in ("t", "step", "episode")} for s in SESSION
+        {k: v for k, v in s.items() if k not in ("t", "step", "episode")} for s in consumed
     ]
-    assert [e.episode for e in events] == [s["episode"] for s in SESSION]
+    assert [e.episode for e in events] == [s["episode"] for s in consumed]
 
 
 def test_bc_trains_on_a_human_dataset(session, tmp_path):
