@@ -4,12 +4,13 @@ the paper's findings; each mapping's semantics hold."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.scripted import ScriptedPilot
+from agents.scripted import PROFILES, TRANSITIONS, Phase, ScriptedPilot
 from teleop_env.params import G
 
 MAPPINGS = ("Velocity", "DCM", "Manual", "Hybrid")
@@ -177,6 +178,27 @@ def test_a_teacher_labels_without_noise_from_the_arms_the_body_has():
     phi_1 = float(obs[names.index("phi_1_H")])
     teachers[0].label(obs)
     assert teachers[0].a1 == pytest.approx(phi_1, abs=0.6 * env.unwrapped.dt)  # one rate-limited step
+    env.close()
+
+
+def test_the_pilot_goes_only_where_its_transition_table_allows():
+    """Every phase is in the table and reachable from the start; the pilot refuses any other step.
+    A profile is a name or a PilotProfile."""
+    assert set(TRANSITIONS) == set(Phase)
+    reached, todo = set(), [Phase.START]
+    while todo:
+        phase = todo.pop()
+        reached.add(phase)
+        todo += [p for p in TRANSITIONS[phase] if p not in reached]
+    assert reached == set(Phase)
+    env = gym.make("teleop/BoxLift-DCM-v0")
+    pilot = ScriptedPilot(env, replace(PROFILES["expert"], noise=0.0))
+    assert pilot.profile_name == "custom" and pilot.phase == "start"
+    with pytest.raises(ValueError, match="start -> place"):
+        pilot.go_to(Phase.PLACE)
+    assert ScriptedPilot(env, replace(PROFILES["novice"])).profile_name == "novice"
+    with pytest.raises(ValueError, match="profile must be one of"):
+        ScriptedPilot(env, "pro")
     env.close()
 
 

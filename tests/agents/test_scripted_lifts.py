@@ -4,13 +4,13 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-import agents.scripted
-from agents.scripted import CLOSE_GRIP_X, CLOSE_GRIP_Z, GRASP_ABOVE, ScriptedPilot
+from agents.scripted import PROFILES, PilotProfile, ScriptedPilot
 from teleop_env.apps.jobs import run_episode
 from teleop_env.parallel import imap
 
@@ -40,11 +40,15 @@ def test_expert_lifts(wins, env_id):
     assert wins[env_id] >= BAR[env_id], f"{env_id}: {wins[env_id]}/10"
 
 
-def _box_pitch_when_placing(grip_above: float, seed: int = 7) -> float:
-    """The box's pitch (deg) as the scripted expert starts to set it down in BoxLift-DCM."""
+EXPERT = PROFILES["expert"]
+
+
+def _box_pitch_when_placing(grasp_above: float, seed: int = 7) -> float:
+    """The box's pitch (deg) as the scripted expert, gripping it ``grasp_above`` its CoM, starts to
+    set it down in BoxLift-DCM."""
     env = gym.make("teleop/BoxLift-DCM-v0")
-    pilot = ScriptedPilot(env, "expert", seed=seed)
-    pilot.grip_above = grip_above
+    profile = replace(EXPERT, manipulation=replace(EXPERT.manipulation, grasp_above=grasp_above))
+    pilot = ScriptedPilot(env, profile, seed=seed)
     obs, _ = env.reset(seed=seed)
     while pilot.phase != "place":
         obs, _, terminated, truncated, _ = env.step(pilot.act(obs))
@@ -53,23 +57,31 @@ def _box_pitch_when_placing(grip_above: float, seed: int = 7) -> float:
 
 
 def test_a_box_gripped_high_above_its_centre_comes_to_its_place_level():
-    """GRASP_ABOVE: gripped 7 cm above its CoM, the box hangs level against the pads' torsional
-    friction; gripped 4 cm above, it keeps much of the robot's lean back (seed 7: about -16 deg
-    measured) and would land on an edge."""
-    assert abs(_box_pitch_when_placing(GRASP_ABOVE)) < 10.0
+    """ManipulationGains.grasp_above: gripped 7 cm above its CoM, the box hangs level against the
+    pads' torsional friction; gripped 4 cm above, it keeps much of the robot's lean back (seed 7:
+    about -16 deg measured) and would land on an edge."""
+    assert abs(_box_pitch_when_placing(EXPERT.manipulation.grasp_above)) < 10.0
     assert abs(_box_pitch_when_placing(0.04)) > 12.0
 
 
-def test_a_manual_pilot_lets_go_of_a_box_only_once_its_surface_carries_it(monkeypatch):
+def _boxlift_manual_metrics(profile: PilotProfile, seed: int = 0) -> dict:
+    env = gym.make("teleop/BoxLift-Manual-v0")
+    pilot = ScriptedPilot(env, profile, seed=seed)
+    obs, _ = env.reset(seed=seed)
+    while True:
+        obs, _, terminated, truncated, _ = env.step(pilot.act(obs))
+        if terminated or truncated:
+            return env.unwrapped.episode_metrics()
+
+
+def test_a_manual_pilot_lets_go_of_a_box_only_once_its_surface_carries_it():
     """BoxLift-Manual: the pilot unloads the box onto its stand before letting go. A pilot who lets
     go as soon as the box rests, while the robot still leans back against its weight, makes the
     robot fall (seed 0: it falls; seeds 0-5 measured: all fall)."""
-    episode = run_episode("teleop/BoxLift-Manual-v0", "scripted:expert", 0)
-    assert episode.metrics["success"] and not episode.metrics["fell"]
-    monkeypatch.setattr(agents.scripted, "UNLOAD_FORCE", math.inf)
-    monkeypatch.setattr(agents.scripted, "UNLOAD_UPRIGHT", math.inf)
-    episode = run_episode("teleop/BoxLift-Manual-v0", "scripted:expert", 0)
-    assert episode.metrics["fell"]
+    metrics = _boxlift_manual_metrics(EXPERT)
+    assert metrics["success"] and not metrics["fell"]
+    hasty = replace(EXPERT.close_grip, unload_force=math.inf, unload_upright=math.inf)
+    assert _boxlift_manual_metrics(replace(EXPERT, close_grip=hasty))["fell"]
 
 
 def test_the_close_grip_arm_pose_puts_the_hands_where_the_pilot_aims_them():
@@ -80,11 +92,12 @@ def test_the_close_grip_arm_pose_puts_the_hands_where_the_pilot_aims_them():
     env.reset(seed=0)
     pilot, sim = ScriptedPilot(env), env.unwrapped.sim
     shoulders = [sim.model.joint(f"shoulder_pitch_{side}").id for side in ("left", "right")]
-    for z in (CLOSE_GRIP_Z["low"], CLOSE_GRIP_Z["high"], 0.0):
-        a1, a2 = pilot.arm_pose(CLOSE_GRIP_X, z)
-        assert np.allclose(pilot.hand_position(a1, a2), (CLOSE_GRIP_X, z), atol=1e-9)
+    x = EXPERT.close_grip.hand_x
+    for z in (EXPERT.close_grip.hand_z_low, EXPERT.close_grip.hand_z_high, 0.0):
+        a1, a2 = pilot.arm_pose(x, z)
+        assert np.allclose(pilot.hand_position(a1, a2), (x, z), atol=1e-9)
         ex, ez = pilot.L_1 * np.sin(a1), pilot.L_1 * np.cos(a1)
-        assert CLOSE_GRIP_X * ez - z * ex < 0  # the elbow below the line from shoulder to hands
+        assert x * ez - z * ex < 0  # the elbow below the line from shoulder to hands
         sim.reset(phi_1=a1, phi_2=a2 - a1, theta=0.0)
         hands = sim.hands_centre() - sim.data.xanchor[shoulders].mean(axis=0)
-        assert np.allclose(hands[[0, 2]], (CLOSE_GRIP_X, z), atol=0.005), hands
+        assert np.allclose(hands[[0, 2]], (x, z), atol=0.005), hands
