@@ -144,7 +144,7 @@ def test_renders_both_cameras():
     assert fpv.render().shape == (48, 64, 3)
     env.close()
     fpv.close()
-    assert env.unwrapped._renderer is None
+    assert env.unwrapped._view._renderer is None
 
 
 def test_environments_pickle_and_deep_copy_and_carry_on_identically():
