@@ -29,6 +29,16 @@ METRIC_NAMES = (
 )
 """Units: -, s, rad, N, N, N s, rad, s, rad, -, -, fraction of time, m, s."""
 
+PROPORTIONS = ("success", "fell", "dropped")
+"""The metrics that are 0 or 1 per episode: their mean over episodes is a proportion."""
+
+DOMAINS: dict[str, tuple[float, float]] = {
+    name: (0.0, 1.0) if name in (*PROPORTIONS, "wheel_saturation") else (0.0, math.inf)
+    for name in METRIC_NAMES
+}
+"""The range every metric's value (and so its mean) lies in: all are counts, fractions, magnitudes
+or durations. Confidence intervals are kept inside it."""
+
 
 @dataclass
 class EpisodeLog:

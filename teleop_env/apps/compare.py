@@ -5,17 +5,24 @@ markdown table, a CSV and plots like the paper's figures:
 - ``dcm_tracking.png``: the DCM tracking error xi_R - xi_R* - xi_H over time, DCM against Velocity;
 - ``metrics.png``: bar charts of the metrics per mapping and pilot, with 95 % confidence intervals.
 
+``--sweep NAME=V1,V2,...`` repeats it over the values of an environment keyword or of the pilot and
+writes a table and a figure per metric against the value instead (``teleop_env/apps/sweep.py``).
+The episodes use the benchmark seeds unless ``--first-seed`` says otherwise (``teleop_env/seeds.py``).
+
     teleop-compare --task Carry --pilots scripted:expert,scripted:novice --seeds 10 --out out/compare
+    teleop-compare --task Carry --sweep payload_mass=0.5,1.5,2.5 --seeds 20 --out out/sweep_payload
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
 
-from teleop_env import parallel
+from teleop_env import parallel, seeds
+from teleop_env.seeds import describe
 
 PLOT_METRICS = (
     ("success", "success rate", 1.0),
@@ -78,10 +85,13 @@ def plot_bars(table: list[dict], out: Path) -> Path:
     for ax, (key, label, scale) in zip(axes, PLOT_METRICS, strict=True):
         for i, pilot in enumerate(pilots):
             rs = {r["env_id"].split("-")[1]: r for r in table if r["pilot"] == pilot}
-            means = [rs[m][key] * scale if m in rs else np.nan for m in mappings]
-            cis = [rs[m][f"{key}_ci95"] * scale if m in rs else np.nan for m in mappings]
+            means = np.array([rs[m][key] * scale if m in rs else np.nan for m in mappings])
+            low = np.array([rs[m][f"{key}_ci_low"] * scale if m in rs else np.nan for m in mappings])
+            high = np.array([rs[m][f"{key}_ci_high"] * scale if m in rs else np.nan for m in mappings])
+            # Asymmetric bars from the interval itself (inside the metric's domain); none without one.
+            yerr = np.nan_to_num(np.vstack([means - low, high - means]))
             x = np.arange(len(mappings)) + (i - (len(pilots) - 1) / 2) * width
-            ax.bar(x, means, width, yerr=np.nan_to_num(cis), capsize=3, label=pilot)
+            ax.bar(x, means, width, yerr=yerr, capsize=3, label=pilot)
         ax.set_xticks(range(len(mappings)), mappings)
         ax.set_title(label, fontsize=9)
     axes[0].legend(fontsize=8)
@@ -98,26 +108,37 @@ def resolve(pilot: str, task: str, mapping: str) -> str:
     return pilot.replace("{task}", task.lower()).replace("{mapping}", mapping.lower())
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="teleop-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+        prog="teleop-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=False,
+    )  # fmt: skip
     p.add_argument("--task", default="Carry", help="task to compare the mappings on (default: %(default)s)")
     p.add_argument(
-        "--pilots", default="scripted:expert",
-        help="comma-separated pilots; {task} and {mapping} in a spec become the task's and the mapping's "
-        "lower-case names (e.g. sb3:agents/zoo/ppo_{task}_{mapping})",
+        "--pilots", default=None,
+        help="comma-separated pilots (default: scripted:expert); {task} and {mapping} in a spec become the "
+        "task's and the mapping's lower-case names (e.g. sb3:agents/zoo/ppo_{task}_{mapping})",
     )  # fmt: skip
     p.add_argument("--mappings", default=None, help="comma-separated mappings (default: all)")
-    p.add_argument("--seeds", type=int, default=5, help="episodes per mapping and pilot")
+    seeds.add_arguments(p, 5)
+    p.add_argument("--kwargs", help="JSON of environment keyword arguments, for every episode")
+    p.add_argument(
+        "--sweep", metavar="NAME=V1,V2,...",
+        help="repeat the comparison for each value of an environment keyword (JSON numbers, e.g. "
+        "payload_mass=0.5,1.5,2.5 or K_fb=0,0.5,1) or of the pilot (pilot=scripted:expert,scripted:novice); "
+        "writes sweep.md, sweep.csv, sweep.json and a figure per metric against the value",
+    )  # fmt: skip
     p.add_argument("--out", default="out/compare", help="folder for the table, CSV and plots")
     p.add_argument("--no-progress", action="store_true")
     parallel.add_arguments(p)
-    args = p.parse_args(argv)
-    from teleop_env.apps.jobs import run_episode
-    from teleop_env.evaluation import markdown_table, rows, write_csv
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    from agents.factory import parse_spec
+    from teleop_env.apps import sweep as sweeps
     from teleop_env.mappings import MAPPINGS
-    from teleop_env.recording import git_commit
     from teleop_env.tasks import TASKS
 
     try:
@@ -127,37 +148,101 @@ def main(argv: list[str] | None = None) -> int:
         bad = [m for m in mappings if m not in MAPPINGS]
         if bad:
             raise ValueError(f"unknown mappings {bad}; known: {sorted(MAPPINGS)}")
-        if args.seeds < 1:
-            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
-        pilots = args.pilots.split(",")
-        # The first pilot's first episode on each mapping keeps its trace, for the plots.
-        jobs = [
-            (f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, None, s == 0 and pl == pilots[0])
-            for m in mappings for pl in pilots for s in range(args.seeds)
-        ]  # fmt: skip
-        names = [pl for _ in mappings for pl in pilots for _ in range(args.seeds)]
-        results: dict = {}
-        traces: dict = {}
-        episodes = parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray,
-                                 desc="teleop-compare", progress=not args.no_progress)  # fmt: skip
-        for name, ep in zip(names, episodes, strict=True):
-            ep.pilot = name  # a templated pilot is one pilot across the mappings
-            results.setdefault((ep.env_id, ep.pilot), []).append(ep)
-            if ep.trace:
-                traces[ep.env_id.split("-")[1]] = ep
-    except ValueError as err:
+        seed_list = seeds.select(args.seeds, args.first_seed)
+        kwargs = json.loads(args.kwargs) if args.kwargs else {}
+        if not isinstance(kwargs, dict):
+            raise ValueError(f"--kwargs must be a JSON object, got {args.kwargs!r}")
+        sweep = sweeps.parse(args.sweep) if args.sweep else None
+        if sweep is not None and sweep.over_pilots and args.pilots is not None:
+            raise ValueError("give the pilots either in --pilots or in --sweep pilot=..., not both")
+        pilots = list(sweep.values) if sweep is not None and sweep.over_pilots else (
+            args.pilots or "scripted:expert").split(",")  # fmt: skip
+        for pl in pilots:
+            parse_spec(resolve(pl, args.task, mappings[0]))
+        env_id = f"teleop/{args.task}-{mappings[0]}-v0"
+        if sweep is not None:
+            sweeps.validate(sweep, env_id, kwargs)
+        elif kwargs:
+            sweeps.check_kwargs(env_id, kwargs, "--kwargs")
+    except (ValueError, json.JSONDecodeError) as err:
         print(f"teleop-compare: {err}", file=sys.stderr)
         return 2
     out = Path(args.out)
+    command = " ".join(["teleop-compare", *(sys.argv[1:] if argv is None else argv)])
+    if sweep is not None:
+        return run_sweep(args, sweep, mappings, pilots, seed_list, kwargs, out, command)
+    return run_compare(args, mappings, pilots, seed_list, kwargs, out, command)
+
+
+def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str], seed_list: list[int],
+                kwargs: dict, out: Path, command: str) -> int:  # fmt: skip
+    from teleop_env.apps.jobs import run_episode
+    from teleop_env.evaluation import markdown_table, rows, write_csv
+    from teleop_env.recording import git_commit
+
+    # The first pilot's first episode on each mapping keeps its trace, for the plots.
+    jobs = [
+        (f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, kwargs,
+         s == seed_list[0] and pl == pilots[0])
+        for m in mappings for pl in pilots for s in seed_list
+    ]  # fmt: skip
+    names = [pl for _ in mappings for pl in pilots for _ in seed_list]
+    results: dict = {}
+    traces: dict = {}
+    episodes = parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray,
+                             desc="teleop-compare", progress=not args.no_progress)  # fmt: skip
+    for name, ep in zip(names, episodes, strict=True):
+        ep.pilot = name  # a templated pilot is one pilot across the mappings
+        results.setdefault((ep.env_id, ep.pilot), []).append(ep)
+        if ep.trace:
+            traces[ep.env_id.split("-")[1]] = ep
     out.mkdir(parents=True, exist_ok=True)
     table = rows(results)
     md = markdown_table(table)
-    command = " ".join(["teleop-compare", *(sys.argv[1:] if argv is None else argv)])
-    (out / "compare.md").write_text(f"`{command}` at commit {git_commit()}\n\n{md}\n")
+    header = f"`{command}` at commit {git_commit()}, {describe(seed_list)}; mean [95 % CI]"
+    (out / "compare.md").write_text(f"{header}\n\n{md}\n")
     write_csv(table, out / "compare.csv")
     plots = [*plot_traces(traces, out), plot_bars(table, out)]
     print(md)
     print(f"wrote {out / 'compare.md'}, {out / 'compare.csv'} and " + ", ".join(str(p) for p in plots))
+    return 0
+
+
+def run_sweep(args: argparse.Namespace, sweep, mappings: list[str], pilots: list[str], seed_list: list[int],
+              kwargs: dict, out: Path, command: str) -> int:  # fmt: skip
+    from teleop_env.apps import sweep as sweeps
+    from teleop_env.apps.jobs import run_episode
+    from teleop_env.evaluation import markdown_table, write_csv
+    from teleop_env.recording import git_commit
+
+    # Every pilot at every value; when the pilot is the swept value, each pilot once.
+    values = list(zip(sweep.labels, sweep.values, strict=True))
+    cases = [(pl, label, v) for pl in pilots for label, v in values if not sweep.over_pilots or pl == v]
+    specs = [(m, pl, label, sweep.kwargs(kwargs, v), s)
+             for m in mappings for pl, label, v in cases for s in seed_list]  # fmt: skip
+    jobs = [(f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, kw) for m, pl, _, kw, s in specs]
+    results: dict = {}
+    episodes_json = []
+    for (_, pl, label, kw, _), ep in zip(specs, parallel.imap(
+            run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-compare --sweep",
+            progress=not args.no_progress), strict=True):  # fmt: skip
+        ep.pilot = pl
+        results.setdefault((ep.env_id, pl, label), []).append(ep)
+        episodes_json.append({"env_id": ep.env_id, "pilot": pl, "value": label, "seed": ep.seed,
+                              "kwargs": kw, "metrics": ep.metrics})  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    table = sweeps.table_rows(results, sweep.name)
+    md = markdown_table(table, (("env_id", "env"), ("pilot", "pilot"), ("value", sweep.name)))
+    header = f"`{command}` at commit {git_commit()}, {describe(seed_list)}; mean [95 % CI]"
+    (out / "sweep.md").write_text(f"{header}\n\n{md}\n")
+    write_csv(table, out / "sweep.csv")
+    report = {"command": command, "commit": git_commit(), "sweep": sweep.name, "values": list(sweep.labels),
+              "kwargs": kwargs, "seeds": seed_list, "rows": table, "episodes": episodes_json}  # fmt: skip
+    (out / "sweep.json").write_text(json.dumps(report, indent=1))
+    plots = sweeps.plot(table, sweep, out)
+    print(md)
+    print(f"wrote {out / 'sweep.md'}, {out / 'sweep.csv'}, {out / 'sweep.json'} and "
+          + ", ".join(str(p) for p in plots))  # fmt: skip
     return 0
 
 

@@ -1,0 +1,171 @@
+"""``teleop-compare --sweep NAME=V1,V2,...``: the comparison repeated over the values of one
+environment keyword (``payload_mass=0.5,1.0,1.5``, ``latency=0.01,0.03``, ``K_fb=0,0.5,1``) or of
+the pilot (``pilot=scripted:expert,scripted:novice``). It writes ``sweep.md``, ``sweep.csv`` (one
+row per mapping, pilot and value, with n and 95 % intervals), ``sweep.json`` (the rows and every
+episode with its keyword arguments), a figure per metric against the value (``sweep_<metric>.png``,
+one line per mapping, the intervals shaded) and all of them in one (``sweep.png``)."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from teleop_env.params import FIELD_GROUP
+
+EXTRA_KEYWORDS = ("payload_mass", "duration", "lean_limit_deg", "auto_trigger")
+"""TeleopEnv's keywords that are not parameter fields but may be swept."""
+PILOT = "pilot"
+
+SWEEP_METRICS = (
+    ("success", "success rate", 1.0),
+    ("F_hmi_rms", "pilot effort: RMS |F_HMI| (N)", 1.0),
+    ("theta_H_max", "max pilot lean (deg)", 180 / math.pi),
+    ("dcm_rmse", "DCM tracking RMSE (rad)", 1.0),
+    ("F_hmi_peak", "peak |F_HMI| (N)", 1.0),
+    ("fell", "fall rate", 1.0),
+)
+"""The metrics drawn against the swept value: key, axis label, scale (rad -> deg)."""
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str  # a TeleopEnv keyword, or "pilot"
+    values: tuple[Any, ...]  # numbers (or booleans) for a keyword, pilot specs for "pilot"
+    labels: tuple[str, ...]  # the values as given, for tables and plots
+
+    @property
+    def over_pilots(self) -> bool:
+        return self.name == PILOT
+
+    def kwargs(self, base: dict[str, Any], value: Any) -> dict[str, Any]:
+        """The environment's keyword arguments for one value."""
+        return dict(base) if self.over_pilots else {**base, self.name: value}
+
+
+def sweepable() -> list[str]:
+    """Every name ``--sweep`` takes: the parameter fields, TeleopEnv's other keywords, ``pilot``."""
+    return sorted(FIELD_GROUP) + list(EXTRA_KEYWORDS) + [PILOT]
+
+
+def parse(text: str) -> Sweep:
+    """``NAME=V1,V2,...`` -> a Sweep; ``ValueError`` with one line for a bad name or value."""
+    name, sep, rest = text.partition("=")
+    name = name.strip()
+    labels = tuple(v.strip() for v in rest.split(",")) if rest.strip() else ()
+    if not sep or not labels or any(not v for v in labels):
+        raise ValueError(f"--sweep takes NAME=V1,V2,..., got {text!r}")
+    if name not in sweepable():
+        raise ValueError(
+            f"--sweep: {name!r} is not an environment keyword nor 'pilot' (see teleop_env.params; also "
+            f"{', '.join(EXTRA_KEYWORDS)})"
+        )
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"--sweep {name}: a value is repeated in {','.join(labels)}")
+    if name == PILOT:
+        return Sweep(name, labels, labels)
+    values = []
+    for label in labels:
+        try:
+            value = json.loads(label)
+        except json.JSONDecodeError:
+            value = None
+        number = isinstance(value, int | float) and (isinstance(value, bool) or math.isfinite(value))
+        if not number:
+            raise ValueError(f"--sweep {name}: {label!r} is not a finite JSON number (or true/false)")
+        values.append(value)
+    return Sweep(name, tuple(values), labels)
+
+
+def check_kwargs(env_id: str, kwargs: dict[str, Any], where: str) -> None:
+    """Build ``env_id`` with ``kwargs`` once; ``ValueError`` prefixed by ``where`` if it refuses them."""
+    import gymnasium as gym
+
+    import teleop_env  # noqa: F401  (registers the IDs)
+
+    try:
+        gym.make(env_id, **kwargs).close()
+    except (ValueError, TypeError) as err:
+        raise ValueError(f"{where}: {err}") from err
+
+
+def validate(sweep: Sweep, env_id: str, base: dict[str, Any]) -> None:
+    """Build the environment with each value once, so that a value out of range (or a keyword also
+    given in ``--kwargs``) is refused before any episode runs."""
+    if sweep.over_pilots:
+        check_kwargs(env_id, base, "--kwargs")
+        return
+    if sweep.name in base:
+        raise ValueError(f"--sweep {sweep.name} is also set in --kwargs: set it in one place")
+    for value, label in zip(sweep.values, sweep.labels, strict=True):
+        check_kwargs(env_id, sweep.kwargs(base, value), f"--sweep {sweep.name}={label}")
+
+
+def table_rows(results: dict[tuple[str, str, str], list], name: str) -> list[dict[str, Any]]:
+    """One row per (env ID, pilot, value label): ``sweep`` (the name) and ``value`` (its label as
+    given) after the env ID and pilot, then ``evaluation.row``'s columns."""
+    from teleop_env.evaluation import row
+
+    out = []
+    for (env_id, pilot, label), episodes in results.items():
+        r = row(env_id, pilot, episodes)
+        out.append({"env_id": env_id, "pilot": pilot, "sweep": name, "value": label, **r})
+    return out
+
+
+def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
+    """A figure per metric of ``SWEEP_METRICS`` against the value (one line per mapping, and per
+    pilot when there are several, the 95 % intervals shaded), then all of them in ``sweep.png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    numeric = not sweep.over_pilots and not any(isinstance(v, bool) for v in sweep.values)
+    xs = list(sweep.values) if numeric else list(range(len(sweep.values)))
+    x_of = dict(zip(sweep.labels, xs, strict=True))
+    lines = list(dict.fromkeys((r["env_id"], r["pilot"]) for r in table))
+    pilots = list(dict.fromkeys(p for _, p in lines))
+    styles = ("-", "--", ":", "-.")
+
+    def draw(ax, key: str, label: str, scale: float) -> None:
+        for env_id, pilot in lines:
+            rs = [r for r in table if (r["env_id"], r["pilot"]) == (env_id, pilot)]
+            x = [x_of[r["value"]] for r in rs]
+            mean = [r[key] * scale for r in rs]
+            low = [r[f"{key}_ci_low"] * scale for r in rs]
+            high = [r[f"{key}_ci_high"] * scale for r in rs]
+            mapping = env_id.split("-")[1]
+            several = len(pilots) > 1 and not sweep.over_pilots  # then a line style per pilot
+            style = styles[pilots.index(pilot) % len(styles)] if several else "-"
+            (line,) = ax.plot(x, mean, style, marker="o", label=f"{mapping} {pilot}" if several else mapping)
+            ax.fill_between(x, low, high, color=line.get_color(), alpha=0.18, linewidth=0)
+        ax.set_xlabel(sweep.name)
+        ax.set_ylabel(label)
+        if not numeric:
+            ax.set_xticks(xs, sweep.labels, fontsize=8)
+        ax.grid(alpha=0.3)
+
+    for key, label, scale in SWEEP_METRICS:
+        fig, ax = plt.subplots(figsize=(5.5, 3.6))
+        draw(ax, key, label, scale)
+        ax.legend(fontsize=8)
+        ax.set_title(f"{label} against {sweep.name} (95 % CI shaded)", fontsize=9)
+        fig.tight_layout()
+        written.append(out / f"sweep_{key}.png")
+        fig.savefig(written[-1], dpi=120)
+        plt.close(fig)
+    panels = SWEEP_METRICS[:4]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    for ax, (key, label, scale) in zip(axes.flat, panels, strict=True):
+        draw(ax, key, label, scale)
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle(f"{', '.join(pilots)}: metrics against {sweep.name} (mean, 95 % CI shaded)", fontsize=10)
+    fig.tight_layout()
+    written.append(out / "sweep.png")
+    fig.savefig(written[-1], dpi=120)
+    plt.close(fig)
+    return written
