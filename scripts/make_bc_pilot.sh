@@ -20,5 +20,5 @@ tmp=$(mktemp -d)
 rm -rf agents/zoo/bc_boxlift_dcm && mkdir -p agents/zoo/bc_boxlift_dcm
 cp "$tmp/bc_boxlift_dcm"/{bc.pt,meta.json} agents/zoo/bc_boxlift_dcm/
 rm -rf "$tmp"
-.venv/bin/teleop-eval --env teleop/BoxLift-DCM-v0 --pilot bc:agents/zoo/bc_boxlift_dcm --seeds 20 \
+.venv/bin/teleop-eval --env teleop/BoxLift-DCM-v0 --pilot bc:agents/zoo/bc_boxlift_dcm --seeds 20 --first-seed 0 \
   --out out/zoo_eval/bc_boxlift_dcm --workers 2 --no-progress

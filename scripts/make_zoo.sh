@@ -21,6 +21,6 @@ for mapping in ${MAPPINGS:-Velocity DCM Manual Hybrid}; do
   rm -rf "agents/zoo/$name" && mkdir -p "agents/zoo/$name"
   cp "$tmp/$name"/{model.zip,vecnormalize.pkl,meta.json} "agents/zoo/$name/"
   rm -rf "$tmp"
-  .venv/bin/teleop-eval --env "teleop/Carry-$mapping-v0" --pilot "sb3:agents/zoo/$name" --seeds 20 \
+  .venv/bin/teleop-eval --env "teleop/Carry-$mapping-v0" --pilot "sb3:agents/zoo/$name" --seeds 20 --first-seed 0 \
     --out "out/zoo_eval/$name" --workers 2 --no-progress
 done

@@ -25,7 +25,7 @@ from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
-import scipy.stats
+from scipy.special import ndtri, stdtrit
 
 from teleop_env.metrics import DOMAINS, METRIC_NAMES, PROPORTIONS
 
@@ -72,7 +72,7 @@ def wilson(k: float, n: int, confidence: float = CONFIDENCE) -> tuple[float, flo
     n >= 1, and not degenerate at k = 0 or k = n, where the normal approximation gives width 0."""
     if n < 1:
         return math.nan, math.nan
-    z = float(scipy.stats.norm.ppf(0.5 + confidence / 2))
+    z = float(ndtri(0.5 + confidence / 2))
     p, z2 = k / n, z * z / n
     centre = (p + z2 / 2) / (1 + z2)
     half = z / (1 + z2) * math.sqrt(p * (1 - p) / n + z2 / (4 * n))
@@ -86,7 +86,7 @@ def t_interval(values: np.ndarray, domain: tuple[float, float] = (-math.inf, mat
     if n < 2:
         return math.nan, math.nan
     mean = float(values.mean())
-    half = float(scipy.stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / math.sqrt(n))
+    half = float(stdtrit(n - 1, 0.5 + confidence / 2) * values.std(ddof=1) / math.sqrt(n))
     return max(domain[0], mean - half), min(domain[1], mean + half)
 
 

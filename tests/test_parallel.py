@@ -34,7 +34,7 @@ def test_bad_worker_counts_are_refused():
 
 def test_ray_tasks_on_a_local_ray_give_the_serial_results(tmp_path):
     pytest.importorskip("ray")
-    args = ["--env", "teleop/Carry-Velocity-v0", "--seeds", "2", "--no-progress"]
+    args = ["--env", "teleop/Carry-Velocity-v0", "--seeds", "2", "--first-seed", "0", "--no-progress"]
     assert eval_app.main([*args, "--out", str(tmp_path / "serial")]) == 0
     assert eval_app.main([*args, "--out", str(tmp_path / "ray"), "--ray"]) == 0
     serial, ray = (json.loads((tmp_path / k / "eval.json").read_text()) for k in ("serial", "ray"))

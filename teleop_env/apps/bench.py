@@ -147,13 +147,17 @@ def bench_render(frames: int) -> float:
     return fps
 
 
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="teleop-bench", description=__doc__, allow_abbrev=False)
+    p.add_argument("--steps", type=int, default=200, help="pilot steps per measurement")
+    p.add_argument("--repeats", type=int, default=3, help="runs per figure (the median is kept)")
+    p.add_argument("--out", default="bench.json", help="JSON report (default: %(default)s)")
+    p.add_argument("--no-progress", action="store_true")
+    return p
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="teleop-bench", description=__doc__)
-    parser.add_argument("--steps", type=int, default=200, help="pilot steps per measurement")
-    parser.add_argument("--repeats", type=int, default=3, help="runs per figure (the median is kept)")
-    parser.add_argument("--out", default="bench.json", help="JSON report (default: %(default)s)")
-    parser.add_argument("--no-progress", action="store_true")
-    args = parser.parse_args(argv)
+    args = parser().parse_args(argv)
     if args.steps < 10 or args.repeats < 1:
         print("teleop-bench: --steps must be >= 10 and --repeats >= 1", file=sys.stderr)
         return 2

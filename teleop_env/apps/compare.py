@@ -91,7 +91,7 @@ def plot_bars(table: list[dict], out: Path) -> Path:
             # Asymmetric bars from the interval itself (inside the metric's domain); none without one.
             yerr = np.nan_to_num(np.vstack([means - low, high - means]))
             x = np.arange(len(mappings)) + (i - (len(pilots) - 1) / 2) * width
-            ax.bar(x, means, width, yerr=yerr, capsize=3, label=pilot)
+            ax.bar(x, means, width, yerr=yerr.tolist(), capsize=3, label=pilot)
         ax.set_xticks(range(len(mappings)), mappings)
         ax.set_title(label, fontsize=9)
     axes[0].legend(fontsize=8)

@@ -122,21 +122,26 @@ def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> list[
             run_episode(env_id, "scripted:expert", seed)
         )
     table = rows(results)
-    print(f"scripted expert, {seeds} seed(s) per task and mapping: mean ± 95 % CI")
+    print(f"scripted expert, development seeds 0-{seeds - 1} per task and mapping: mean [95 % CI]")
     print(markdown_table(table))
     return table
 
 
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="teleop-demo", description=__doc__, allow_abbrev=False)
+    p.add_argument("--balance", action="store_true", help="run the robot-only balance demo")
+    p.add_argument("--tasks", default="Carry,BoxLift", help="comma-separated tasks (default: %(default)s)")
+    p.add_argument(
+        "--seeds", type=int, default=3,
+        help="episodes per task and mapping, on development seeds 0, 1, ... (default: 3)",
+    )  # fmt: skip
+    p.add_argument("--video", metavar="FILE.mp4", help="balance demo: write a tracking-camera video")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    return p
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="teleop-demo", description=__doc__)
-    parser.add_argument("--balance", action="store_true", help="run the robot-only balance demo")
-    parser.add_argument(
-        "--tasks", default="Carry,BoxLift", help="comma-separated tasks (default: %(default)s)"
-    )
-    parser.add_argument("--seeds", type=int, default=3, help="episodes per task and mapping (default: 3)")
-    parser.add_argument("--video", metavar="FILE.mp4", help="balance demo: write a tracking-camera video")
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    args = parser.parse_args(argv)
+    args = parser().parse_args(argv)
     try:
         if args.balance or args.video:
             run_demo(args.video, progress=not args.no_progress)

@@ -1,7 +1,10 @@
 """``teleop-eval``: evaluate pilots on teleop environments over N seeds; prints the episode metrics
-with means and 95 % confidence intervals and writes them as CSV and JSON.
+with means and 95 % confidence intervals (Wilson for proportions, t clipped to the metric's range
+for the others: ``teleop_env/evaluation.py``) and writes them as CSV and JSON. The seeds are the
+benchmark seeds (``teleop_env/seeds.py``) unless ``--first-seed`` says otherwise.
 
     teleop-eval --env teleop/Carry-DCM-v0 --pilot scripted:expert --seeds 20 --out out/eval
+    teleop-eval --env teleop/Carry-DCM-v0 --seeds 5 --first-seed 0     # development seeds 0-4
 """
 
 from __future__ import annotations
@@ -11,24 +14,28 @@ import json
 import sys
 from pathlib import Path
 
-from teleop_env import parallel
+from teleop_env import parallel, seeds
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="teleop-eval", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+        prog="teleop-eval", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=False,
+    )  # fmt: skip
     p.add_argument("--env", required=True, help="comma-separated environment IDs")
     p.add_argument(
         "--pilot", default="scripted:expert", help="comma-separated pilots: scripted:PROFILE, replay:DATASET"
     )
-    p.add_argument("--seeds", type=int, default=10, help="episodes per environment and pilot")
-    p.add_argument("--seed", type=int, default=0, help="first seed")
+    seeds.add_arguments(p, 10)
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--out", default="out/eval", help="folder for eval.csv and eval.json")
     p.add_argument("--no-progress", action="store_true")
     parallel.add_arguments(p)
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     try:
         import teleop_env
         from teleop_env.apps.jobs import run_episode
@@ -38,10 +45,9 @@ def main(argv: list[str] | None = None) -> int:
         unknown = [e for e in envs if e not in teleop_env.ENV_IDS]
         if unknown:
             raise ValueError(f"unknown environment IDs {unknown}; known: {teleop_env.ENV_IDS}")
-        if args.seeds < 1:
-            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        seed_list = seeds.select(args.seeds, args.first_seed)
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
-        jobs = [(e, pl, args.seed + k, kwargs) for e in envs for pl in pilots for k in range(args.seeds)]
+        jobs = [(e, pl, s, kwargs) for e in envs for pl in pilots for s in seed_list]
         results: dict = {}
         for ep in parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-eval",
                                 progress=not args.no_progress):  # fmt: skip
@@ -61,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         for (env_id, pilot), eps in results.items()
     }
     (out / "eval.json").write_text(json.dumps(report, indent=2))
+    print(f"{seeds.describe(seed_list)}; mean [95 % CI]")
     print(markdown_table(table))
     print(f"wrote {out / 'eval.csv'} and {out / 'eval.json'}")
     return 0

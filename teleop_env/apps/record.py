@@ -59,10 +59,11 @@ def record(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="teleop-record", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+        prog="teleop-record", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=False,
+    )  # fmt: skip
     p.add_argument("--env", required=True, help="environment ID, e.g. teleop/BoxLift-DCM-v0")
     p.add_argument(
         "--pilot",
@@ -74,7 +75,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--video", action="append", default=[], choices=("fpv", "tracking"), help="record a camera"
     )
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--first-seed", "--seed", dest="seed", type=int, default=0, metavar="FIRST",
+        help="first seed (default 0: datasets to learn from use development seeds, teleop_env/seeds.py)",
+    )  # fmt: skip
     p.add_argument("--only-success", action="store_true", help="keep successful episodes only")
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     group = p.add_mutually_exclusive_group()
@@ -82,7 +86,11 @@ def main(argv: list[str] | None = None) -> int:
     group.add_argument("--force", action="store_true", help="replace an existing dataset")
     p.add_argument("--no-progress", action="store_true")
     parallel.add_arguments(p)
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     try:
         return record(args)
     except (ValueError, TypeError, json.JSONDecodeError) as err:

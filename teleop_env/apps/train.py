@@ -16,10 +16,11 @@ import json
 import sys
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="teleop-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+        prog="teleop-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=False,
+    )  # fmt: skip
     p.add_argument("--env", required=True, help="environment ID (BC: the episodes to clone)")
     p.add_argument("--algo", default="PPO", choices=("PPO", "SAC", "BC"))
     p.add_argument("--steps", type=int, help="training timesteps (default: the task's config)")
@@ -52,7 +53,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resume", help="PPO/SAC: a pilot folder to train --steps further (same ID, algorithm)")
     p.add_argument("--out", required=True, help="folder for the trained pilot")
     p.add_argument("--no-progress", action="store_true")
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     command = " ".join(["teleop-train", *(sys.argv[1:] if argv is None else argv)])
     try:
         import teleop_env
