@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from teleop_env.metrics import PROPORTIONS
 from teleop_env.params import FIELD_GROUP
 
 EXTRA_KEYWORDS = ("payload_mass", "duration", "lean_limit_deg", "auto_trigger")
@@ -43,6 +44,20 @@ class Sweep:
     def kwargs(self, base: dict[str, Any], value: Any) -> dict[str, Any]:
         """The environment's keyword arguments for one value."""
         return dict(base) if self.over_pilots else {**base, self.name: value}
+
+
+def unit(name: str) -> str:
+    """The unit of a sweepable keyword ("" when it has none), for axis labels."""
+    import dataclasses
+
+    from teleop_env.params import PARAMETER_GROUPS
+
+    extra = {"payload_mass": "kg", "duration": "s", "lean_limit_deg": "deg"}
+    if name in FIELD_GROUP:
+        group = PARAMETER_GROUPS[FIELD_GROUP[name]]
+        u = next(f.metadata.get("unit", "") for f in dataclasses.fields(group) if f.name == name)
+        return "" if u == "-" else u
+    return extra.get(name, "")
 
 
 def sweepable() -> list[str]:
@@ -143,8 +158,10 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
             style = styles[pilots.index(pilot) % len(styles)] if several else "-"
             (line,) = ax.plot(x, mean, style, marker="o", label=f"{mapping} {pilot}" if several else mapping)
             ax.fill_between(x, low, high, color=line.get_color(), alpha=0.18, linewidth=0)
-        ax.set_xlabel(sweep.name)
+        ax.set_xlabel(f"{sweep.name} ({unit(sweep.name)})" if unit(sweep.name) else sweep.name)
         ax.set_ylabel(label)
+        if key in PROPORTIONS:
+            ax.set_ylim(-0.03, 1.03)
         if not numeric:
             ax.set_xticks(xs, sweep.labels, fontsize=8)
         ax.grid(alpha=0.3)

@@ -27,7 +27,7 @@ def test_harness_metrics_equal_those_from_the_per_step_signals():
     assert ep.metrics["duration"] == pytest.approx(tr["time"][-1])
 
 
-def test_summary_is_mean_and_student_t_interval():
+def test_summary_is_mean_and_student_t_interval():  # for a continuous metric; proportions: Wilson
     eps = [run_episode("teleop/Carry-Velocity-v0", "scripted:expert", seed=s) for s in range(3)]
     s = summarize(eps)["dcm_rmse"]
     values = np.array([e.metrics["dcm_rmse"] for e in eps])
@@ -38,9 +38,8 @@ def test_summary_is_mean_and_student_t_interval():
 
 def test_teleop_eval_writes_csv_and_json(tmp_path, capsys):
     out = tmp_path / "eval"
-    code = eval_app.main(
-        ["--env", "teleop/Carry-Manual-v0", "--seeds", "2", "--out", str(out), "--no-progress"]
-    )
+    args = ["--env", "teleop/Carry-Manual-v0", "--seeds", "2", "--first-seed", "0", "--no-progress"]
+    code = eval_app.main([*args, "--out", str(out)])
     assert code == 0
     rows = list(csv.DictReader((out / "eval.csv").read_text().splitlines()))
     assert len(rows) == 1 and rows[0]["pilot"] == "scripted:expert"
@@ -52,7 +51,8 @@ def test_teleop_eval_writes_csv_and_json(tmp_path, capsys):
 
 def test_teleop_compare_reproduces_the_paper(tmp_path):
     out = tmp_path / "cmp"
-    assert compare.main(["--task", "Carry", "--seeds", "2", "--out", str(out), "--no-progress"]) == 0
+    args = ["--task", "Carry", "--seeds", "2", "--first-seed", "0", "--out", str(out), "--no-progress"]
+    assert compare.main(args) == 0
     table = csv.DictReader((out / "compare.csv").read_text().splitlines())
     rows = {r["env_id"].split("-")[1]: r for r in table}
     assert set(rows) == {"Velocity", "DCM", "Manual", "Hybrid"}
@@ -61,6 +61,9 @@ def test_teleop_compare_reproduces_the_paper(tmp_path):
     for name in ("compare.md", "effort_lean.png", "dcm_tracking.png", "metrics.png"):
         assert (out / name).stat().st_size > 0
     assert compare.main(["--task", "Juggle", "--no-progress"]) == 2
+    assert "development seeds 0-1" in (out / "compare.md").read_text()
+    for r in rows.values():  # intervals as (low, high) around the mean, inside [0, 1] for success
+        assert 0.0 <= float(r["success_ci_low"]) <= float(r["success"]) <= float(r["success_ci_high"]) <= 1.0
 
 
 def test_pilot_templates_name_one_pilot_per_mapping():
