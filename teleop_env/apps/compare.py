@@ -170,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     command = " ".join(["teleop-compare", *(sys.argv[1:] if argv is None else argv)])
     if sweep is not None:
-        return run_sweep(args, sweep, mappings, pilots, seed_list, kwargs, out, command)
+        return sweeps.run(args, sweep, mappings, pilots, seed_list, kwargs, out, command)
     return run_compare(args, mappings, pilots, seed_list, kwargs, out, command)
 
 
@@ -205,44 +205,6 @@ def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str]
     plots = [*plot_traces(traces, out), plot_bars(table, out)]
     print(md)
     print(f"wrote {out / 'compare.md'}, {out / 'compare.csv'} and " + ", ".join(str(p) for p in plots))
-    return 0
-
-
-def run_sweep(args: argparse.Namespace, sweep, mappings: list[str], pilots: list[str], seed_list: list[int],
-              kwargs: dict, out: Path, command: str) -> int:  # fmt: skip
-    from teleop_env.apps import sweep as sweeps
-    from teleop_env.apps.jobs import run_episode
-    from teleop_env.evaluation import markdown_table, write_csv
-    from teleop_env.recording import git_commit
-
-    # Every pilot at every value; when the pilot is the swept value, each pilot once.
-    values = list(zip(sweep.labels, sweep.values, strict=True))
-    cases = [(pl, label, v) for pl in pilots for label, v in values if not sweep.over_pilots or pl == v]
-    specs = [(m, pl, label, sweep.kwargs(kwargs, v), s)
-             for m in mappings for pl, label, v in cases for s in seed_list]  # fmt: skip
-    jobs = [(f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, kw) for m, pl, _, kw, s in specs]
-    results: dict = {}
-    episodes_json = []
-    for (_, pl, label, kw, _), ep in zip(specs, parallel.imap(
-            run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-compare --sweep",
-            progress=not args.no_progress), strict=True):  # fmt: skip
-        ep.pilot = pl
-        results.setdefault((ep.env_id, pl, label), []).append(ep)
-        episodes_json.append({"env_id": ep.env_id, "pilot": pl, "value": label, "seed": ep.seed,
-                              "kwargs": kw, "metrics": ep.metrics})  # fmt: skip
-    out.mkdir(parents=True, exist_ok=True)
-    table = sweeps.table_rows(results, sweep.name)
-    md = markdown_table(table, (("env_id", "env"), ("pilot", "pilot"), ("value", sweep.name)))
-    header = f"`{command}` at commit {git_commit()}, {describe(seed_list)}; mean [95 % CI]"
-    (out / "sweep.md").write_text(f"{header}\n\n{md}\n")
-    write_csv(table, out / "sweep.csv")
-    report = {"command": command, "commit": git_commit(), "sweep": sweep.name, "values": list(sweep.labels),
-              "kwargs": kwargs, "seeds": seed_list, "rows": table, "episodes": episodes_json}  # fmt: skip
-    (out / "sweep.json").write_text(json.dumps(report, indent=1))
-    plots = sweeps.plot(table, sweep, out)
-    print(md)
-    print(f"wrote {out / 'sweep.md'}, {out / 'sweep.csv'}, {out / 'sweep.json'} and "
-          + ", ".join(str(p) for p in plots))  # fmt: skip
     return 0
 
 

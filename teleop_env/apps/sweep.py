@@ -7,6 +7,7 @@ one line per mapping, the intervals shaded) and all of them in one (``sweep.png`
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from dataclasses import dataclass
@@ -186,3 +187,44 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
     fig.savefig(written[-1], dpi=120)
     plt.close(fig)
     return written
+
+
+def run(args: argparse.Namespace, sweep: Sweep, mappings: list[str], pilots: list[str], seed_list: list[int],
+        kwargs: dict, out: Path, command: str) -> int:  # fmt: skip
+    """Run the sweep of ``teleop-compare --sweep`` and write its table, JSON and figures."""
+    from teleop_env import parallel
+    from teleop_env.apps.compare import resolve
+    from teleop_env.apps.jobs import run_episode
+    from teleop_env.evaluation import markdown_table, write_csv
+    from teleop_env.recording import git_commit
+    from teleop_env.seeds import describe
+
+    # Every pilot at every value; when the pilot is the swept value, each pilot once.
+    values = list(zip(sweep.labels, sweep.values, strict=True))
+    cases = [(pl, label, v) for pl in pilots for label, v in values if not sweep.over_pilots or pl == v]
+    specs = [(m, pl, label, sweep.kwargs(kwargs, v), s)
+             for m in mappings for pl, label, v in cases for s in seed_list]  # fmt: skip
+    jobs = [(f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, kw) for m, pl, _, kw, s in specs]
+    results: dict = {}
+    episodes_json = []
+    for (_, pl, label, kw, _), ep in zip(specs, parallel.imap(
+            run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-compare --sweep",
+            progress=not args.no_progress), strict=True):  # fmt: skip
+        ep.pilot = pl
+        results.setdefault((ep.env_id, pl, label), []).append(ep)
+        episodes_json.append({"env_id": ep.env_id, "pilot": pl, "value": label, "seed": ep.seed,
+                              "kwargs": kw, "metrics": ep.metrics})  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    table = table_rows(results, sweep.name)
+    md = markdown_table(table, (("env_id", "env"), ("pilot", "pilot"), ("value", sweep.name)))
+    header = f"`{command}` at commit {git_commit()}, {describe(seed_list)}; mean [95 % CI]"
+    (out / "sweep.md").write_text(f"{header}\n\n{md}\n")
+    write_csv(table, out / "sweep.csv")
+    report = {"command": command, "commit": git_commit(), "sweep": sweep.name, "values": list(sweep.labels),
+              "kwargs": kwargs, "seeds": seed_list, "rows": table, "episodes": episodes_json}  # fmt: skip
+    (out / "sweep.json").write_text(json.dumps(report, indent=1))
+    plots = plot(table, sweep, out)
+    print(md)
+    print(f"wrote {out / 'sweep.md'}, {out / 'sweep.csv'}, {out / 'sweep.json'} and "
+          + ", ".join(str(p) for p in plots))  # fmt: skip
+    return 0
