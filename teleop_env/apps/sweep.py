@@ -3,7 +3,8 @@ environment keyword (``payload_mass=0.5,1.0,1.5``, ``latency=0.01,0.03``, ``K_fb
 the pilot (``pilot=scripted:expert,scripted:novice``). It writes ``sweep.md``, ``sweep.csv`` (one
 row per mapping, pilot and value, with n and 95 % intervals), ``sweep.json`` (the rows and every
 episode with its keyword arguments), a figure per metric against the value (``sweep_<metric>.png``,
-one line per mapping, the intervals shaded) and all of them in one (``sweep.png``)."""
+one line per mapping, the intervals shaded, or as error bars for proportions) and four of them in
+one (``sweep.png``)."""
 
 from __future__ import annotations
 
@@ -138,6 +139,7 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
 
     written = []
     numeric = not sweep.over_pilots and not any(isinstance(v, bool) for v in sweep.values)
@@ -147,18 +149,25 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
     pilots = list(dict.fromkeys(p for _, p in lines))
     styles = ("-", "--", ":", "-.")
 
+    span = (max(xs) - min(xs)) or 1.0
+
     def draw(ax, key: str, label: str, scale: float) -> None:
-        for env_id, pilot in lines:
+        for i, (env_id, pilot) in enumerate(lines):
             rs = [r for r in table if (r["env_id"], r["pilot"]) == (env_id, pilot)]
-            x = [x_of[r["value"]] for r in rs]
-            mean = [r[key] * scale for r in rs]
-            low = [r[f"{key}_ci_low"] * scale for r in rs]
-            high = [r[f"{key}_ci_high"] * scale for r in rs]
+            x = np.array([x_of[r["value"]] for r in rs], dtype=float)
+            keys = (key, f"{key}_ci_low", f"{key}_ci_high")
+            mean, low, high = (np.array([r[k] * scale for r in rs]) for k in keys)
             mapping = env_id.split("-")[1]
             several = len(pilots) > 1 and not sweep.over_pilots  # then a line style per pilot
             style = styles[pilots.index(pilot) % len(styles)] if several else "-"
-            (line,) = ax.plot(x, mean, style, marker="o", label=f"{mapping} {pilot}" if several else mapping)
-            ax.fill_between(x, low, high, color=line.get_color(), alpha=0.18, linewidth=0)
+            name = f"{mapping} {pilot}" if several else mapping
+            if key in PROPORTIONS:  # lines often coincide at 0 or 1: dodged, with error bars
+                x = x + (i - (len(lines) - 1) / 2) * 0.012 * span
+                yerr = np.nan_to_num(np.vstack([mean - low, high - mean])).tolist()
+                ax.errorbar(x, mean, yerr=yerr, fmt=style, marker="o", capsize=3, label=name)
+            else:
+                (line,) = ax.plot(x, mean, style, marker="o", label=name)
+                ax.fill_between(x, low, high, color=line.get_color(), alpha=0.18, linewidth=0)
         ax.set_xlabel(f"{sweep.name} ({unit(sweep.name)})" if unit(sweep.name) else sweep.name)
         ax.set_ylabel(label)
         if key in PROPORTIONS:
@@ -171,7 +180,7 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
         fig, ax = plt.subplots(figsize=(5.5, 3.6))
         draw(ax, key, label, scale)
         ax.legend(fontsize=8)
-        ax.set_title(f"{label} against {sweep.name} (95 % CI shaded)", fontsize=9)
+        ax.set_title(f"{label} against {sweep.name} (mean, 95 % CI)", fontsize=9)
         fig.tight_layout()
         written.append(out / f"sweep_{key}.png")
         fig.savefig(written[-1], dpi=120)
@@ -181,7 +190,7 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
     for ax, (key, label, scale) in zip(axes.flat, panels, strict=True):
         draw(ax, key, label, scale)
     axes.flat[0].legend(fontsize=8)
-    fig.suptitle(f"{', '.join(pilots)}: metrics against {sweep.name} (mean, 95 % CI shaded)", fontsize=10)
+    fig.suptitle(f"{', '.join(pilots)}: metrics against {sweep.name} (mean, 95 % CI)", fontsize=10)
     fig.tight_layout()
     written.append(out / "sweep.png")
     fig.savefig(written[-1], dpi=120)
