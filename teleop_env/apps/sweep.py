@@ -132,6 +132,23 @@ def table_rows(results: dict[tuple[str, str, str], list], name: str) -> list[dic
     return out
 
 
+def merge(reports: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], Sweep]:
+    """The rows of several ``sweep.json`` reports over the same keyword, as one sweep (values in
+    order, a later report's row replacing an earlier one's for the same env ID, pilot and value),
+    e.g. to draw a coarse sweep of every mapping and a finer one of a single mapping together."""
+    names = {r["sweep"] for r in reports}
+    if len(names) != 1:
+        raise ValueError(f"the reports sweep different names: {sorted(names)}")
+    sweep = parse(f"{names.pop()}=" + ",".join(dict.fromkeys(v for r in reports for v in r["values"])))
+    if not sweep.over_pilots:
+        pairs = sorted(zip(sweep.values, sweep.labels, strict=True))
+        sweep = Sweep(sweep.name, tuple(v for v, _ in pairs), tuple(label for _, label in pairs))
+    rows = {(row["env_id"], row["pilot"], row["value"]): row for r in reports for row in r["rows"]}
+    lines = list(dict.fromkeys((e, p) for e, p, _ in rows))
+    table = [rows[(e, p, v)] for e, p in lines for v in sweep.labels if (e, p, v) in rows]
+    return table, sweep
+
+
 def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
     """A figure per metric of ``SWEEP_METRICS`` against the value (one line per mapping, and per
     pilot when there are several, the 95 % intervals shaded), then all of them in ``sweep.png``."""

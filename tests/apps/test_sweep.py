@@ -79,3 +79,19 @@ def test_every_environment_keyword_is_sweepable():
     assert {"payload_mass", "duration", "lean_limit_deg", "auto_trigger", "pilot", "mass_error"} <= set(names)
     assert sweep.parse("K_fb=0,0.5,1").values == (0, 0.5, 1)
     assert sweep.parse("auto_trigger=true,false").values == (True, False)
+
+
+def test_sweeps_of_one_keyword_merge_in_value_order():
+    def report(values: list[str], envs: list[str]) -> dict:
+        rows = [{"env_id": e, "pilot": "scripted:expert", "value": v} for e in envs for v in values]
+        return {"sweep": "payload_mass", "values": values, "rows": rows}
+
+    coarse = report(["2.0", "1.0"], ["teleop/Carry-DCM-v0", "teleop/Carry-Manual-v0"])
+    fine = report(["1.5"], ["teleop/Carry-Manual-v0"])
+    table, merged = sweep.merge([coarse, fine])
+    assert merged.labels == ("1.0", "1.5", "2.0")
+    assert [(r["env_id"][13:-3], r["value"]) for r in table] == [
+        ("DCM", "1.0"), ("DCM", "2.0"), ("Manual", "1.0"), ("Manual", "1.5"), ("Manual", "2.0")
+    ]  # fmt: skip
+    with pytest.raises(ValueError, match="different names"):
+        sweep.merge([coarse, {**fine, "sweep": "latency"}])
