@@ -139,6 +139,9 @@ def merge(reports: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], Sweep]:
     names = {r["sweep"] for r in reports}
     if len(names) != 1:
         raise ValueError(f"the reports sweep different names: {sorted(names)}")
+    kwargs = {json.dumps(r.get("kwargs", {}), sort_keys=True) for r in reports}
+    if len(kwargs) != 1:
+        raise ValueError(f"the reports ran with different --kwargs: {sorted(kwargs)}")
     sweep = parse(f"{names.pop()}=" + ",".join(dict.fromkeys(v for r in reports for v in r["values"])))
     if not sweep.over_pilots:
         pairs = sorted(zip(sweep.values, sweep.labels, strict=True))
@@ -157,6 +160,8 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
+
+    from teleop_env.mappings import MAPPINGS
 
     written = []
     numeric = not sweep.over_pilots and not any(isinstance(v, bool) for v in sweep.values)
@@ -178,12 +183,14 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
             several = len(pilots) > 1 and not sweep.over_pilots  # then a line style per pilot
             style = styles[pilots.index(pilot) % len(styles)] if several else "-"
             name = f"{mapping} {pilot}" if several else mapping
+            # A mapping has the same colour in every figure.
+            color = f"C{list(MAPPINGS).index(mapping) % 10}" if mapping in MAPPINGS else None
             if key in PROPORTIONS:  # lines often coincide at 0 or 1: dodged, with error bars
                 x = x + (i - (len(lines) - 1) / 2) * 0.012 * span
                 yerr = np.nan_to_num(np.vstack([mean - low, high - mean])).tolist()
-                ax.errorbar(x, mean, yerr=yerr, fmt=style, marker="o", capsize=3, label=name)
+                ax.errorbar(x, mean, yerr=yerr, fmt=style, color=color, marker="o", capsize=3, label=name)
             else:
-                (line,) = ax.plot(x, mean, style, marker="o", label=name)
+                (line,) = ax.plot(x, mean, style, color=color, marker="o", label=name)
                 ax.fill_between(x, low, high, color=line.get_color(), alpha=0.18, linewidth=0)
         ax.set_xlabel(f"{sweep.name} ({unit(sweep.name)})" if unit(sweep.name) else sweep.name)
         ax.set_ylabel(label)
@@ -194,21 +201,19 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
 
     for key, label, scale in SWEEP_METRICS:
-        fig, ax = plt.subplots(figsize=(5.5, 3.6))
+        fig, ax = plt.subplots(figsize=(5.5, 3.6), layout="constrained")
         draw(ax, key, label, scale)
         ax.legend(fontsize=8)
         ax.set_title(f"{label} against {sweep.name} (mean, 95 % CI)", fontsize=9)
-        fig.tight_layout()
         written.append(out / f"sweep_{key}.png")
         fig.savefig(written[-1], dpi=120)
         plt.close(fig)
     panels = SWEEP_METRICS[:4]
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), layout="constrained")
     for ax, (key, label, scale) in zip(axes.flat, panels, strict=True):
         draw(ax, key, label, scale)
     axes.flat[0].legend(fontsize=8)
     fig.suptitle(f"{', '.join(pilots)}: metrics against {sweep.name} (mean, 95 % CI)", fontsize=10)
-    fig.tight_layout()
     written.append(out / "sweep.png")
     fig.savefig(written[-1], dpi=120)
     plt.close(fig)

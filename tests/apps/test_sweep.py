@@ -95,3 +95,5 @@ def test_sweeps_of_one_keyword_merge_in_value_order():
     ]  # fmt: skip
     with pytest.raises(ValueError, match="different names"):
         sweep.merge([coarse, {**fine, "sweep": "latency"}])
+    with pytest.raises(ValueError, match="different --kwargs"):
+        sweep.merge([coarse, {**fine, "kwargs": {"duration": 90.0}}])
