@@ -10,6 +10,8 @@ run() { .venv/bin/teleop-compare --task Carry --pilots scripted:expert --seeds 2
 run --sweep payload_mass=0.5,1.0,1.5,2.0,2.5,3.0 --out out/sweep_payload
 run --mappings Manual --sweep payload_mass=3.1,3.2,3.3,3.4 --out out/sweep_payload_fine
 run --mappings Manual --sweep payload_mass=3.5,4.0,4.5,5.0,6.0 --out out/sweep_payload_heavy
+# The same pilot with three times Carry's 30 s: does it arrive later, or not at all?
+run --mappings Manual --kwargs '{"duration": 90.0}' --sweep payload_mass=3.3,3.5,4.0,4.5,5.0 --out out/sweep_payload_90s
 .venv/bin/python - <<'PY'
 import json
 import shutil

@@ -180,6 +180,7 @@ def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str]
     from teleop_env.evaluation import markdown_table, rows, write_csv
     from teleop_env.recording import git_commit
 
+    commit = git_commit()  # the code the episodes run, read before they do
     # The first pilot's first episode on each mapping keeps its trace, for the plots.
     jobs = [
         (f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, kwargs,
@@ -199,7 +200,7 @@ def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str]
     out.mkdir(parents=True, exist_ok=True)
     table = rows(results)
     md = markdown_table(table)
-    header = f"`{command}` at commit {git_commit()}, {describe(seed_list)}; mean [95 % CI]"
+    header = f"`{command}` at commit {commit}, {describe(seed_list)}; mean [95 % CI]"
     (out / "compare.md").write_text(f"{header}\n\n{md}\n")
     write_csv(table, out / "compare.csv")
     plots = [*plot_traces(traces, out), plot_bars(table, out)]

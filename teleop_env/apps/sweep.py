@@ -230,6 +230,7 @@ def run(args: argparse.Namespace, sweep: Sweep, mappings: list[str], pilots: lis
     from teleop_env.recording import git_commit
     from teleop_env.seeds import describe
 
+    commit = git_commit()  # the code the episodes run, read before they do
     # Every pilot at every value; when the pilot is the swept value, each pilot once.
     values = list(zip(sweep.labels, sweep.values, strict=True))
     cases = [(pl, label, v) for pl in pilots for label, v in values if not sweep.over_pilots or pl == v]
@@ -248,10 +249,10 @@ def run(args: argparse.Namespace, sweep: Sweep, mappings: list[str], pilots: lis
     out.mkdir(parents=True, exist_ok=True)
     table = table_rows(results, sweep.name)
     md = markdown_table(table, (("env_id", "env"), ("pilot", "pilot"), ("value", sweep.name)))
-    header = f"`{command}` at commit {git_commit()}, {describe(seed_list)}; mean [95 % CI]"
+    header = f"`{command}` at commit {commit}, {describe(seed_list)}; mean [95 % CI]"
     (out / "sweep.md").write_text(f"{header}\n\n{md}\n")
     write_csv(table, out / "sweep.csv")
-    report = {"command": command, "commit": git_commit(), "sweep": sweep.name, "values": list(sweep.labels),
+    report = {"command": command, "commit": commit, "sweep": sweep.name, "values": list(sweep.labels),
               "kwargs": kwargs, "seeds": seed_list, "rows": table, "episodes": episodes_json}  # fmt: skip
     (out / "sweep.json").write_text(json.dumps(report, indent=1))
     plots = plot(table, sweep, out)
