@@ -76,7 +76,8 @@ def wilson(k: float, n: int, confidence: float = CONFIDENCE) -> tuple[float, flo
     p, z2 = k / n, z * z / n
     centre = (p + z2 / 2) / (1 + z2)
     half = z / (1 + z2) * math.sqrt(p * (1 - p) / n + z2 / (4 * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # Exactly p at k = 0 or n, where rounding would put the bound a hair on the wrong side.
+    return max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half))
 
 
 def t_interval(values: np.ndarray, domain: tuple[float, float] = (-math.inf, math.inf),

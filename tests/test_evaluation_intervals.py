@@ -33,6 +33,21 @@ def test_wilson_against_a_hand_computed_interval():
     assert wilson(0, 3) == pytest.approx((0.0, 0.56150), abs=1e-5)  # centre = half-width = 0.28075
 
 
+def test_wilson_contains_the_proportion_exactly_at_every_k_and_n():
+    for n in range(1, 61):
+        for k in range(n + 1):
+            low, high = wilson(k, n)
+            assert 0.0 <= low <= k / n <= high <= 1.0, (k, n)  # 10/10 once gave high = 1 - 1e-16
+
+
+def test_bars_of_all_and_no_successes_draw(tmp_path):
+    from teleop_env.apps.compare import plot_bars
+
+    table = [row(f"teleop/Carry-{m}-v0", "scripted:expert", episodes([ok] * 10))
+             for m, ok in (("DCM", 1), ("Manual", 0))]  # fmt: skip
+    assert plot_bars(table, tmp_path).stat().st_size > 0
+
+
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_proportions_stay_in_0_1_at_small_n(n):
     for outcome in itertools.product([0, 1], repeat=n):  # all successes, none, and every mix

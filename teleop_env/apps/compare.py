@@ -89,7 +89,7 @@ def plot_bars(table: list[dict], out: Path) -> Path:
             low = np.array([rs[m][f"{key}_ci_low"] * scale if m in rs else np.nan for m in mappings])
             high = np.array([rs[m][f"{key}_ci_high"] * scale if m in rs else np.nan for m in mappings])
             # Asymmetric bars from the interval itself (inside the metric's domain); none without one.
-            yerr = np.nan_to_num(np.vstack([means - low, high - means]))
+            yerr = np.clip(np.nan_to_num(np.vstack([means - low, high - means])), 0.0, None)
             x = np.arange(len(mappings)) + (i - (len(pilots) - 1) / 2) * width
             ax.bar(x, means, width, yerr=yerr.tolist(), capsize=3, label=pilot)
         ax.set_xticks(range(len(mappings)), mappings)

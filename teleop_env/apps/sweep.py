@@ -187,7 +187,7 @@ def plot(table: list[dict[str, Any]], sweep: Sweep, out: Path) -> list[Path]:
             color = f"C{list(MAPPINGS).index(mapping) % 10}" if mapping in MAPPINGS else None
             if key in PROPORTIONS:  # lines often coincide at 0 or 1: dodged, with error bars
                 x = x + (i - (len(lines) - 1) / 2) * 0.012 * span
-                yerr = np.nan_to_num(np.vstack([mean - low, high - mean])).tolist()
+                yerr = np.clip(np.nan_to_num(np.vstack([mean - low, high - mean])), 0.0, None).tolist()
                 ax.errorbar(x, mean, yerr=yerr, fmt=style, color=color, marker="o", capsize=3, label=name)
             else:
                 (line,) = ax.plot(x, mean, style, color=color, marker="o", label=name)
