@@ -17,6 +17,8 @@ A seed is a seed: the ranges differ only in how they may be used. ``role(seed)``
 
 from __future__ import annotations
 
+import argparse
+
 DEVELOPMENT = range(0, 10_000)
 CHECKS = range(10_000, 100_000)
 BENCHMARK = range(100_000, 2**31)
@@ -52,7 +54,7 @@ def select(n: int, first: int | None = None) -> list[int]:
     return _take(range(0, BENCHMARK.stop), n, first)
 
 
-def add_arguments(parser, n: int) -> None:
+def add_arguments(parser: argparse.ArgumentParser, n: int) -> None:
     """The ``--seeds N`` and ``--first-seed FIRST`` (alias ``--seed``) options of the console apps."""
     parser.add_argument("--seeds", type=int, default=n, help=f"episodes per environment and pilot ({n})")
     parser.add_argument(
