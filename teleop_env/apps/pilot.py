@@ -443,8 +443,9 @@ def report(result: SessionResult, say: Callable[[str], None] = print) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="teleop-pilot", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+        prog="teleop-pilot", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=False,
+    )  # fmt: skip
     p.add_argument("--env", help="environment ID, e.g. teleop/Carry-DCM-v0 (required)")
     p.add_argument(
         "--device", default="gamepad", help="gamepad[:MAP], keyboard or events:FILE (default gamepad)"
