@@ -13,6 +13,8 @@ from teleop_env.apps import record as record_app
 from teleop_env.apps.jobs import run_episode
 from teleop_env.recording import read_sidecar
 
+pytestmark = pytest.mark.slow  # whole episodes or training: `-m "not slow"` skips them
+
 JOBS = [("teleop/Carry-Velocity-v0", "scripted:expert", seed, {}) for seed in (0, 1, 2)]
 
 

@@ -24,6 +24,8 @@ from teleop_env.apps import train
 from teleop_env.apps.jobs import run_episode
 from teleop_env.parallel import imap
 
+pytestmark = pytest.mark.slow  # whole episodes or training: `-m "not slow"` skips them
+
 
 def _act_a_little(spec: str) -> None:
     env = gym.make("teleop/Carry-DCM-v0")

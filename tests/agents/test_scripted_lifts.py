@@ -14,6 +14,8 @@ from agents.scripted import PROFILES, PilotProfile, ScriptedPilot
 from teleop_env.apps.jobs import run_episode
 from teleop_env.parallel import imap
 
+pytestmark = pytest.mark.slow  # whole episodes or training: `-m "not slow"` skips them
+
 BAR = {
     "teleop/BoxLift-Velocity-v0": 9,
     "teleop/BoxLift-Hybrid-v0": 9,

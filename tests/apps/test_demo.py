@@ -7,6 +7,8 @@ import pytest
 
 from teleop_env.apps import demo
 
+pytestmark = pytest.mark.slow  # whole episodes or training: `-m "not slow"` skips them
+
 
 def test_demo_balances_squats_and_holds_the_box(capsys):
     logs = demo.run_demo(progress=False)  # the --balance demo

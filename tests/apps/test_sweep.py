@@ -10,6 +10,8 @@ import pytest
 
 from teleop_env.apps import compare, sweep
 
+pytestmark = pytest.mark.slow  # whole episodes or training: `-m "not slow"` skips them
+
 SHORT = ["--task", "Carry", "--seeds", "1", "--first-seed", "0", "--no-progress"]
 KWARGS = ["--kwargs", '{"duration": 1.0}']  # short episodes: the pilot is holding the box
 
