@@ -232,6 +232,8 @@ def test_eval_and_record_take_a_person(tmp_path, capsys):
                 spec,
                 "--seeds",
                 "2",
+                "--first-seed",
+                "0",
                 "--kwargs",
                 kwargs,
                 "--out",
