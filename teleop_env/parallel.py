@@ -7,14 +7,17 @@ two jobs per worker are in flight, which bounds the memory taken by results wait
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import multiprocessing
+import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from tqdm import tqdm
 
+PR_SET_PDEATHSIG = 1  # prctl(2)
 LOCAL_RAY = "local"
 """``--ray`` without an address: start a Ray instance on this machine."""
 
@@ -69,12 +72,25 @@ def _bounded(submit: Callable[[tuple], Any], wait: Callable[[Any], Any], jobs: l
 
 def _pool_imap(fn: Callable[..., Any], jobs: list[tuple], workers: int) -> Iterator[Any]:
     # spawn, not fork: the parent may hold torch threads and OpenGL contexts a fork would copy.
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
-        try:
-            yield from _bounded(lambda job: pool.submit(fn, *job), lambda f: f.result(), jobs, 2 * workers)
-        finally:
-            pool.shutdown(cancel_futures=True)
+    pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_worker_started)
+    done = False
+    try:
+        yield from _bounded(lambda job: pool.apply_async(fn, job), lambda r: r.get(), jobs, 2 * workers)
+        done = True
+    finally:
+        if done:
+            pool.close()
+        else:  # interrupted (Ctrl-C, SIGTERM) or failed: the episodes in flight are not wanted
+            pool.terminate()
+        pool.join()
+
+
+def _worker_started() -> None:
+    """Workers leave interrupts to the parent, and die with it (Linux's parent-death signal):
+    a parent killed by SIGKILL leaves no worker running."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def _ray_imap(fn: Callable[..., Any], jobs: list[tuple], address: str, workers: int) -> Iterator[Any]:

@@ -6,14 +6,16 @@ target are, the robot's state, the haptic force, the robot command the mapping p
 reward, and the full MuJoCo state for exact replay. A pilot may add features of its own (a
 person's device inputs): pass it as ``frame_source``. Each saved episode also gets a line in
 ``meta/teleop_episodes.jsonl`` (env ID and keyword arguments, seed, pilot, how it ended, metrics,
-versions).
-``close()`` (or leaving the ``with`` block) finalizes the dataset; call it in a ``finally``.
+versions). Each episode is committed to disk as it ends (:mod:`teleop_env.durability`), so a
+recorder that dies loses at most the episode it was in; ``close()`` (or leaving the ``with`` block)
+releases the dataset's lock: call it in a ``finally``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import shutil
 import signal
 import subprocess
 import threading
@@ -27,11 +29,12 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
+from teleop_env import durability
+from teleop_env.durability import SIDECAR
 from teleop_env.rendering import CAMERAS
 from teleop_env.robot.controller import JOINTS, RobotCommand
 from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 
-SIDECAR = "meta/teleop_episodes.jsonl"
 ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
 COMMAND = RobotCommand.dtype.names
 """The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
@@ -231,20 +234,37 @@ class EpisodeLogger(gym.Wrapper):
         return frame
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def stop_signals_interrupt() -> None:
+    """Make SIGTERM and SIGHUP (what ``timeout``, ``docker stop``, systemd and Slurm send) stop the
+    process as Ctrl-C does: by KeyboardInterrupt, so that the recorder's ``finally`` closes it."""
+    for s in STOP_SIGNALS[1:]:
+        signal.signal(s, _raise_interrupt)
+
+
 @contextlib.contextmanager
 def _interrupts_deferred() -> Iterator[None]:
-    """Hold back Python's Ctrl-C (SIGINT raising KeyboardInterrupt, in the main thread) until the
-    block is done, then raise it."""
-    main = threading.current_thread() is threading.main_thread()
-    if not main or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+    """Hold back the stop signals that raise KeyboardInterrupt (Ctrl-C, and SIGTERM and SIGHUP
+    after :func:`stop_signals_interrupt`) until the block is done, then raise it."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
+    raising = {s: signal.getsignal(s) for s in STOP_SIGNALS}
+    raising = {s: h for s, h in raising.items() if h in (signal.default_int_handler, _raise_interrupt)}
     caught: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    for s in raising:
+        signal.signal(s, lambda signum, frame: caught.append(signum))
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for s, h in raising.items():
+            signal.signal(s, h)
     if caught:
         raise KeyboardInterrupt
 
@@ -252,8 +272,15 @@ def _interrupts_deferred() -> Iterator[None]:
 class TeleopRecorder(EpisodeLogger):
     """Logs every step of every episode of a teleop environment to a LeRobot dataset.
 
-    ``resume=True`` appends to the dataset at ``root`` (LeRobot's ``resume``), else ``root`` must
-    not exist. ``only_success`` drops episodes that did not succeed. ``video``, ``video_size``,
+    Every saved episode is committed to disk before the next one starts (:mod:`teleop_env.durability`):
+    whatever ends the recorder, SIGKILL or a power loss included, the dataset keeps the episodes
+    completed before it. The recorder holds the dataset's lock from construction to :meth:`close`;
+    a second writer gets :class:`~teleop_env.durability.DatasetBusyError`, naming the holder.
+
+    ``resume=True`` appends to the dataset at ``root`` (after bringing it back to its last commit,
+    if a recorder died while writing it); ``force=True`` replaces it, if it is a dataset this
+    project recorded; else ``root`` must not exist. ``only_success`` drops episodes that did not
+    succeed. A seed already recorded in the dataset is refused. ``video``, ``video_size``,
     ``pilot`` and ``frame_source`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the
     per-episode metadata.
     :meth:`write` also saves episodes collected elsewhere (in workers, by
@@ -267,6 +294,7 @@ class TeleopRecorder(EpisodeLogger):
         *,
         repo_id: str | None = None,
         resume: bool = False,
+        force: bool = False,
         only_success: bool = False,
         video: tuple[str, ...] = (),
         video_size: tuple[int, int] = (96, 128),
@@ -275,42 +303,76 @@ class TeleopRecorder(EpisodeLogger):
         frame_source: FrameSource | None = None,
     ) -> None:
         super().__init__(env, video=video, video_size=video_size, pilot=pilot, frame_source=frame_source)
-        from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
         u = env.unwrapped
         self.root = Path(root)
         self.repo_id = repo_id or f"local/{self.root.name}"
         self.only_success = only_success
         self.env_kwargs = env_kwargs or {}
         self.env_id = env.spec.id if env.spec is not None else f"teleop/{u.task_name}-{u.mapping_name}-v0"
+        self._fps = round(1.0 / u.dt)
         self._closed = False
-        if resume:
-            if not dataset_is_finalized(self.root):
+        self.dataset = None  # LeRobot's writer, open from the first frame of an episode to its commit
+        self._lock = durability.DatasetLock(self.root).acquire()
+        try:
+            self.recovered = self._open(resume, force)
+        except BaseException:
+            self._lock.release()
+            raise
+        self._episodes = durability.read_commit(self.root)["episodes"]
+        self.seeds = recorded_seeds(self.root)
+
+    def _open(self, resume: bool, force: bool) -> list[str]:
+        """Make or check the dataset folder (holding the lock); returns what recovery undid."""
+        if self.root.exists() and force:
+            if not durability.is_project_dataset(self.root):
                 raise ValueError(
-                    f"cannot resume {self.root}: it was never finalized (the recorder was killed). "
-                    "LeRobot writes the episode index and closes its data files only in finalize(), "
-                    "so none of its frames can be read back; only the per-episode metadata in "
-                    f"{SIDECAR} survives. Record it again with --force."
+                    f"--force replaces only a dataset this project recorded, and {self.root} is not "
+                    f"one (no {SIDECAR}, no SATYRR meta/info.json): remove it yourself if you mean it"
                 )
-            self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
-        else:
-            if self.root.exists():
-                raise ValueError(f"dataset folder {self.root} already exists")
-            fps = round(1.0 / u.dt)
-            self.dataset = LeRobotDataset.create(
-                self.repo_id, fps=fps, features=self._features, root=self.root, robot_type="satyrr",
-                use_videos=bool(self.video),
-            )  # fmt: skip
+            shutil.rmtree(self.root)
+        if not self.root.exists():
+            self._create()
+            return []
+        if not resume:
+            raise ValueError(f"dataset folder {self.root} already exists")
+        if not durability.is_project_dataset(self.root):
+            raise ValueError(f"cannot resume {self.root}: it is not a dataset this project recorded")
+        record = durability.read_commit(self.root)
+        if record is None and dataset_is_finalized(self.root):  # recorded before commits existed
+            info = json.loads((self.root / "meta" / "info.json").read_text())
+            durability.commit(self.root, info["total_episodes"], None)
+        elif record is None or record["episodes"] == 0:  # died before its first episode was committed
+            shutil.rmtree(self.root)
+            self._create()
+            return ["no episode had been committed: the dataset was made anew"]
+        return durability.recover(self.root)
+
+    def _create(self) -> None:
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+        self.dataset = LeRobotDataset.create(
+            self.repo_id, fps=self._fps, features=self._features, root=self.root,
+            robot_type=durability.ROBOT_TYPE, use_videos=bool(self.video),
+        )  # fmt: skip
+        durability.commit(self.root, 0, None)
+
+    @property
+    def num_episodes(self) -> int:
+        """Episodes in the dataset (all committed)."""
+        return self._episodes
 
     def on_episode(self, episode: RecordedEpisode) -> None:
         self.write(episode)
 
     def write(self, episode: RecordedEpisode) -> bool:
-        """Save an episode (unless ``only_success`` and it failed); returns whether it was saved."""
+        """Save and commit an episode (unless ``only_success`` and it failed); returns whether it
+        was saved."""
         if self.only_success and not episode.metrics["success"]:
             return False
+        if episode.seed is not None and episode.seed in self.seeds:
+            raise ValueError(f"seed {episode.seed} is already recorded in {self.root}")
         line = {
-            "episode_index": self.dataset.num_episodes,
+            "episode_index": self.num_episodes,
             "env_id": self.env_id,
             "env_kwargs": self.env_kwargs,
             "seed": episode.seed,
@@ -322,14 +384,20 @@ class TeleopRecorder(EpisodeLogger):
             "versions": versions(),
             "git_commit": git_commit(),
         }
-        # An interrupt between LeRobot's save and the sidecar line would leave an episode without
-        # its metadata: Ctrl-C waits until both are written.
+        # A stop signal here would cost the episode being written: it waits for the commit.
         with _interrupts_deferred():
+            if self.dataset is None:
+                from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
             for frame in episode.frames:
                 self.dataset.add_frame(frame)
             self.dataset.save_episode()
-            with open(self.root / SIDECAR, "a") as f:
-                f.write(json.dumps(line) + "\n")
+            self.dataset.finalize()  # closes the episode's files; the next one gets new ones
+            self.dataset = None
+            self._episodes += 1
+            durability.commit(self.root, self._episodes, line)
+        self.seeds.add(episode.seed)
         return True
 
     def close(self) -> None:
@@ -337,8 +405,10 @@ class TeleopRecorder(EpisodeLogger):
             return
         self._closed = True
         try:
-            self.dataset.finalize()
+            if self.dataset is not None:  # made, no episode yet: an empty dataset
+                self.dataset.finalize()
         finally:
+            self._lock.release()
             super().close()
 
     def __enter__(self) -> TeleopRecorder:
@@ -346,6 +416,23 @@ class TeleopRecorder(EpisodeLogger):
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def recorded_seeds(root: str | Path) -> set[int]:
+    """The seeds of the episodes recorded in the dataset at ``root`` (committed ones included
+    whose sidecar line a crash cut off)."""
+    root = Path(root)
+    if not (root / SIDECAR).exists():
+        return set()
+    record = durability.read_commit(root)
+    lines = read_sidecar(root) + ([record["line"]] if record and record["line"] else [])
+    return {line["seed"] for line in lines if line.get("seed") is not None}
+
+
+def next_seed(root: str | Path, first: int) -> int:
+    """The first seed of a resumed recording asked to start at ``first``: after every seed the
+    dataset holds, so that none is recorded twice."""
+    return max([first, *(s + 1 for s in recorded_seeds(root))])
 
 
 def read_sidecar(root: str | Path) -> list[dict[str, Any]]:

@@ -133,32 +133,6 @@ def test_sigint_keeps_the_completed_episodes(tmp_path):
     assert saved >= 1 and ds.num_episodes == saved
 
 
-def test_sigkill_then_resume_says_what_is_wrong(tmp_path):
-    out = tmp_path / "killed"
-    proc = _record_in_background(out)
-    proc.kill()
-    proc.wait(timeout=60)
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "teleop_env.apps.record",
-            "--env",
-            "teleop/Carry-Velocity-v0",
-            "--out",
-            str(out),
-            "--resume",
-            "--no-progress",
-        ],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        env={**os.environ, "HF_HUB_OFFLINE": "1"},
-    )
-    assert res.returncode == 2
-    assert "finalized" in res.stderr and "--force" in res.stderr
-
-
 def test_camera_video_is_recorded_and_decodes(tmp_path):
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 

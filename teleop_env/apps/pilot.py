@@ -403,7 +403,7 @@ def fly(
             while time.perf_counter() < end and not any(e.type == pg.QUIT for e in pg.event.get()):
                 time.sleep(0.05)
         if record is not None:
-            result.saved = target.dataset.num_episodes
+            result.saved = target.num_episodes
         return result
     finally:
         for close in closers:

@@ -3,15 +3,18 @@
     teleop-record --env teleop/BoxLift-DCM-v0 --pilot scripted:expert --episodes 20 \\
         --out datasets/NAME [--video fpv] [--seed 0] [--only-success] [--resume | --force]
 
-Episode k is reset with seed SEED + k (continuing the count when resuming). Interrupting it
-(Ctrl-C) keeps every completed episode: the dataset is finalized on the way out.
+Episode k is reset with seed SEED + k; a resumed recording continues after the last seed the
+dataset holds, so that no seed is recorded twice (with --only-success too). Every completed
+episode is committed to disk as it ends: Ctrl-C, SIGTERM and SIGHUP stop the recording after the
+episode being written (workers included), and after SIGKILL or a power loss --resume brings the
+dataset back to its completed episodes. One recorder writes a dataset at a time (a lock beside it,
+.NAME.lock); --force replaces only a dataset this project recorded.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import sys
 from pathlib import Path
 
@@ -24,7 +27,7 @@ def record(args: argparse.Namespace) -> int:
 
     import teleop_env
     from teleop_env.apps.jobs import collect_episode
-    from teleop_env.recording import TeleopRecorder, read_sidecar
+    from teleop_env.recording import TeleopRecorder, next_seed, stop_signals_interrupt
 
     if args.env not in teleop_env.ENV_IDS:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
@@ -34,19 +37,20 @@ def record(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not (args.resume or args.force):
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
-    if args.force and out.exists():
-        shutil.rmtree(out)
     kwargs = json.loads(args.kwargs) if args.kwargs else {}
-    first = len(read_sidecar(out)) if args.resume and out.exists() else 0
+    stop_signals_interrupt()
     if is_human(args.pilot):
-        return _record_person(args, out, kwargs, first)
+        return _record_person(args, out, kwargs)
     # Episodes run in the workers (or here); this process alone writes the dataset, in seed order.
     recorder = TeleopRecorder(
-        gym.make(args.env, **kwargs), out, resume=args.resume and out.exists(),
+        gym.make(args.env, **kwargs), out, resume=args.resume, force=args.force,
         only_success=args.only_success, video=tuple(args.video), env_kwargs=kwargs,
     )  # fmt: skip
+    for undone in recorder.recovered:
+        print(f"teleop-record: recovering {out} to its last committed episode: {undone}", file=sys.stderr)
+    first = next_seed(out, args.seed) if args.resume else args.seed
     video = tuple(args.video)
-    jobs = [(args.env, kwargs, args.pilot, args.seed + first + k, video) for k in range(args.episodes)]
+    jobs = [(args.env, kwargs, args.pilot, first + k, video) for k in range(args.episodes)]
     saved = 0
     try:
         for episode in parallel.imap(collect_episode, jobs, workers=args.workers, ray=args.ray,
@@ -57,19 +61,21 @@ def record(args: argparse.Namespace) -> int:
         return 130
     finally:
         recorder.close()
-        print(f"teleop-record: {out}: {saved} new episode(s), {recorder.dataset.num_episodes} in all")
+        print(f"teleop-record: {out}: {saved} new episode(s), {recorder.num_episodes} in all")
     return 0
 
 
-def _record_person(args: argparse.Namespace, out: Path, kwargs: dict, first: int) -> int:
+def _record_person(args: argparse.Namespace, out: Path, kwargs: dict) -> int:
     """A person (human:DEVICE) records in this process, with the live view if their device is live."""
     from teleop_env.apps.pilot import fly, report
+    from teleop_env.recording import next_seed
 
     if args.workers != 1 or args.ray is not None:
         print("teleop-record: a person flies in this process: --workers and --ray ignored", file=sys.stderr)
-    options = {"resume": args.resume and out.exists(), "only_success": args.only_success,
+    options = {"resume": args.resume, "force": args.force, "only_success": args.only_success,
                "video": tuple(args.video)}  # fmt: skip
-    seeds = [args.seed + first + k for k in range(args.episodes)]
+    first = next_seed(out, args.seed) if args.resume else args.seed
+    seeds = [first + k for k in range(args.episodes)]
     try:
         result = fly(args.env, args.pilot, seeds, env_kwargs=kwargs, record=out, recorder_options=options)
     except KeyboardInterrupt:
@@ -115,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         return record(args)
-    except (ValueError, TypeError, RuntimeError, json.JSONDecodeError) as err:  # RuntimeError: no device
+    except (ValueError, TypeError, RuntimeError, json.JSONDecodeError) as err:  # RuntimeError: no
+        # device, or the dataset is being written (DatasetBusyError)
         print(f"teleop-record: {err}", file=sys.stderr)
         return 2
 
