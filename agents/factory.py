@@ -1,6 +1,7 @@
 """Pilots by name, for the command-line tools: ``scripted:expert``, ``scripted:novice``,
-``replay:DATASET`` (the episode is the seed), ``sb3:PATH``, ``bc:PATH``, and a person:
-``human:gamepad[:MAP]``, ``human:keyboard``, ``human:events:FILE`` (:mod:`agents.human`)."""
+``replay:DATASET`` (the episode recorded at the seed, on the same ID and keyword arguments),
+``sb3:PATH``, ``bc:PATH``, and a person: ``human:gamepad[:MAP]``, ``human:keyboard``,
+``human:events:FILE`` (:mod:`agents.human`)."""
 
 from __future__ import annotations
 
@@ -48,7 +49,8 @@ def make_pilot(spec: str, env: gym.Env, seed: int) -> tuple[Any, dict[str, Any]]
     if kind == "replay":
         from agents.replay import ReplayPilot
 
-        return ReplayPilot(arg, episode=seed), {"kind": "replay", "dataset": arg, "episode": seed}
+        pilot = ReplayPilot.at_seed(arg, env, seed)
+        return pilot, {"kind": "replay", "dataset": arg, "episode": pilot.meta["episode_index"]}
     from agents.learned import BCPilot, SB3Pilot
 
     pilot = SB3Pilot(arg, env) if kind == "sb3" else BCPilot(arg, env)

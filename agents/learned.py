@@ -286,9 +286,7 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
 def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_range_deg: float | None):
     """Observations, action labels, each row's episode and the episodes kept, from a LeRobot dataset
     read through ``LeRobotDataset`` (see :func:`train_bc`)."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
-    from teleop_env.recording import read_sidecar
+    from teleop_env.recording import open_dataset, read_sidecar
 
     meta = read_sidecar(dataset)
     episodes = [
@@ -299,7 +297,7 @@ def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_ra
     if not episodes:
         which = "successful episodes" if successful else "episodes"
         raise ValueError(f"{dataset} has no {which} of {env_id}")
-    ds = LeRobotDataset(f"local/{dataset.name}", root=dataset, episodes=episodes, video_backend="pyav")
+    ds = open_dataset(dataset, episodes=episodes)
     hf = ds.hf_dataset.with_format("numpy")
     obs = np.stack(hf["observation.state"]).astype(np.float32)
     act = np.stack(hf["action"]).astype(np.float32)

@@ -7,6 +7,7 @@ instead sets the stored MuJoCo states one by one (to re-render or inspect an epi
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -15,18 +16,16 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from teleop_env.recording import read_sidecar
+from teleop_env.recording import env_kwargs_of, open_dataset, read_sidecar
 
 
 def load_episode(root: str | Path, episode: int = 0, columns: tuple[str, ...] = ("action",)) -> dict:
     """Columns of one episode as numpy arrays (float64 kept exact), plus its metadata line."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     root = Path(root)
     meta = {line["episode_index"]: line for line in read_sidecar(root)}
     if episode not in meta:
         raise ValueError(f"episode {episode} is not in {root} (it has {sorted(meta)})")
-    ds = LeRobotDataset(f"local/{root.name}", root=root, episodes=[episode], video_backend="pyav")
+    ds = open_dataset(root, episodes=[episode])
     hf = ds.hf_dataset.with_format(None)
     rows = [i for i, e in enumerate(hf["episode_index"]) if e == episode]
     out: dict[str, Any] = {c: np.array([hf[i][c] for i in rows]) for c in columns}
@@ -38,6 +37,30 @@ class ReplayPilot:
     """Plays back the recorded actions of one episode, in order."""
 
     kind = "replay"
+
+    @classmethod
+    def at_seed(cls, root: str | Path, env: gym.Env, seed: int) -> ReplayPilot:
+        """The episode recorded on ``env`` (its ID and keyword arguments) reset with ``seed``: a
+        replay reproduces it only there, so anything else is refused, saying what was recorded."""
+        lines = read_sidecar(root)
+        seeds = sorted(line["seed"] for line in lines if line.get("seed") is not None)
+        line = next((line for line in lines if line.get("seed") == seed), None)
+        if line is None:
+            held = f"seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} episodes)" if seeds else "no seeded episode"
+            raise ValueError(f"{root} has no episode recorded at seed {seed}; it holds {held}")
+        env_id = env.spec.id if env.spec is not None else None
+        kwargs = json.loads(json.dumps(env_kwargs_of(env), default=repr))
+        if (line["env_id"], line["env_kwargs"]) != (env_id, kwargs):
+            raise ValueError(
+                f"{root} episode {line['episode_index']} was recorded on {line['env_id']} with "
+                f"{line['env_kwargs']}, not on {env_id} with {kwargs}: a replay reproduces it only there"
+            )
+        if line.get("reset_options"):
+            raise ValueError(
+                f"{root} episode {line['episode_index']} was reset with options {line['reset_options']}: "
+                "replay it with ReplayPilot.make_env()"
+            )
+        return cls(root, line["episode_index"])
 
     def __init__(self, root: str | Path, episode: int = 0) -> None:
         ep = load_episode(root, episode)

@@ -173,6 +173,17 @@ def _sidecar_lines(root: Path) -> list[str]:
     return lines
 
 
+def uncommitted(root: str | Path) -> list[str]:
+    """Files in the dataset that its last commit does not hold (an episode being written, or
+    left by a recorder that was killed); empty for a dataset without commit records."""
+    root = Path(root)
+    record = read_commit(root)
+    if record is None:
+        return []
+    rel = (p.relative_to(root).as_posix() for p in _files(root))
+    return [r for r in rel if r not in record["files"] and r not in REWRITTEN]
+
+
 def recover(root: str | Path) -> list[str]:
     """Bring the dataset at ``root`` back to its last commit; returns what was undone (files
     removed or restored, sidecar lines dropped or restored), empty if it was intact. Call it

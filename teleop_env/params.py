@@ -211,7 +211,9 @@ class ControlParams(Validated):
         "apart, or one pad slides off its side of the object (at 40, 7 of 10 barbell lifts failed)",
         lo=0.0,
     )
-    arm_kd: float = param(3.0, "N m s/rad", "docs/model.md §3: arm joint PD; damping ratio ~0.4 at kp 100", lo=0.0)
+    arm_kd: float = param(
+        3.0, "N m s/rad", "docs/model.md §3: arm joint PD; damping ratio ~0.4 at kp 100", lo=0.0
+    )
     roll_kp: float = param(
         60.0, "N m/rad", "S: stiff enough that a squeeze saturates at grip x squeeze_torque", lo=0.0
     )
@@ -348,8 +350,10 @@ class HMIParams(Validated):
     F_max: float = param(
         250.0,
         "N",
-        "S: largest HMI force (the paper's pilots resisted ~200 N); K_fb = 0 switches haptics off",
+        "S: largest HMI force (the paper's pilots resisted ~200 N); K_fb = 0 switches haptics off; "
+        "at most 5 kN, beyond any waist-worn haptic device",
         lo=1.0,
+        hi=5000.0,
     )
     latency: float = param(0.02, "s", "S: one-way latency of the haptic force, 10-30 ms", lo=0.0, hi=0.5)
     pilot_rate: float = param(50.0, "Hz", "S: rate at which the pilot (the policy) acts", lo=1.0, hi=1000.0)

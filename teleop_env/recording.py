@@ -418,6 +418,14 @@ class TeleopRecorder(EpisodeLogger):
         self.close()
 
 
+def env_kwargs_of(env: gym.Env) -> dict[str, Any]:
+    """The keyword arguments ``env`` was made with (``gym.make``'s, beyond its ID's registered ones)."""
+    if env.spec is None:
+        return {}
+    registered = gym.spec(env.spec.id).kwargs
+    return {k: v for k, v in env.spec.kwargs.items() if k not in registered or registered[k] != v}
+
+
 def recorded_seeds(root: str | Path) -> set[int]:
     """The seeds of the episodes recorded in the dataset at ``root`` (committed ones included
     whose sidecar line a crash cut off)."""
@@ -433,6 +441,30 @@ def next_seed(root: str | Path, first: int) -> int:
     """The first seed of a resumed recording asked to start at ``first``: after every seed the
     dataset holds, so that none is recorded twice."""
     return max([first, *(s + 1 for s in recorded_seeds(root))])
+
+
+def open_dataset(root: str | Path, episodes: list[int] | None = None):
+    """A recorded dataset for reading (LeRobot's ``LeRobotDataset``, offline), or one
+    ``ValueError`` saying what is wrong with the folder: missing, not a LeRobot dataset, or holding
+    an episode its recorder was killed while writing. (Given an incomplete folder, LeRobot would
+    look for the dataset on the Hub and report that it cannot reach it.)"""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root = Path(root)
+    if not root.is_dir():
+        raise ValueError(f"no dataset at {root}: the folder does not exist")
+    if not (root / "meta" / "info.json").is_file() or not dataset_is_finalized(root):
+        raise ValueError(f"{root} is not a complete LeRobot dataset (no meta/info.json or meta/episodes)")
+    if durability.uncommitted(root):
+        raise ValueError(
+            f"{root} holds the files of an episode its recorder was stopped while writing: "
+            f"'teleop-record --env ID --out {root} --resume --episodes 0' brings it back to its "
+            "completed episodes"
+        )
+    try:
+        return LeRobotDataset(f"local/{root.name}", root=root, episodes=episodes, video_backend="pyav")
+    except OSError as err:  # huggingface_hub's offline and HTTP errors are OSErrors
+        raise ValueError(f"cannot read the dataset at {root}: {err}") from None
 
 
 def read_sidecar(root: str | Path) -> list[dict[str, Any]]:

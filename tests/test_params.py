@@ -8,7 +8,7 @@ import mujoco
 import pytest
 
 from teleop_env.assets.mjcf import DEFAULT_SCENE, scene_xml
-from teleop_env.params import ControlParams, RobotParams, SceneParams
+from teleop_env.params import ControlParams, HMIParams, RobotParams, SceneParams
 
 
 @pytest.mark.parametrize(
@@ -22,6 +22,10 @@ from teleop_env.params import ControlParams, RobotParams, SceneParams
         (ControlParams, "mass_error", 0.8),
         (SceneParams, "box_mass", -2.5),
         (SceneParams, "timestep", float("nan")),
+        (HMIParams, "F_max", 1e308),  # its square overflowed in the effort reward
+        (HMIParams, "K_fb", None),
+        (ControlParams, "leg_kp", None),
+        (ControlParams, "mass_error", "0.1"),
     ],
 )
 def test_bad_parameter_raises_naming_it(cls, name, value):

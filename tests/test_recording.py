@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -96,6 +97,46 @@ def test_state_replay_sets_the_recorded_states(recorded):
     now = np.empty(states.shape[1])
     mujoco.mj_getState(u.model, u.data, now, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     assert frames[-1] == len(states) - 1 and np.array_equal(now, states[-1])
+
+
+def test_replay_flies_the_episode_recorded_at_the_seed_and_refuses_any_other(recorded):
+    from agents.factory import make_pilot
+    from teleop_env.evaluation import rollout
+
+    root = recorded["DCM"][0]
+    env = gym.make("teleop/Carry-DCM-v0")
+    pilot, info = make_pilot(f"replay:{root}", env, 3)
+    assert info["episode"] == 0
+    assert rollout(env, pilot, 3).metrics == read_sidecar(root)[0]["episode_metrics"]
+    with pytest.raises(ValueError, match="no episode recorded at seed 0; it holds seeds 3-3"):
+        make_pilot(f"replay:{root}", env, 0)  # it would fly seed 0's episode with seed 3's actions
+    with pytest.raises(ValueError, match=re.escape("DCM-v0 with {}, not on teleop/Carry-Manual")):
+        make_pilot(f"replay:{root}", gym.make("teleop/Carry-Manual-v0"), 3)
+    with pytest.raises(ValueError, match=re.escape("{'K_fb': 0.5}")):
+        make_pilot(f"replay:{root}", gym.make("teleop/Carry-DCM-v0", K_fb=0.5), 3)
+
+
+def test_reading_a_folder_that_is_no_complete_dataset_says_what_is_wrong(recorded, tmp_path):
+    import shutil
+
+    from teleop_env.apps import record
+    from teleop_env.recording import open_dataset
+
+    with pytest.raises(ValueError, match="does not exist"):
+        open_dataset(tmp_path / "nothing")
+    broken = tmp_path / "broken"
+    shutil.copytree(recorded["Velocity"][0], broken)
+    (broken / "meta" / "info.json").unlink()
+    with pytest.raises(ValueError, match="not a complete LeRobot dataset"):  # not "cannot reach the Hub"
+        load_episode(broken)
+    killed = tmp_path / "killed"
+    shutil.copytree(recorded["Velocity"][0], killed)
+    (killed / "data" / "chunk-000" / "file-009.parquet").write_bytes(b"PAR1 cut short")
+    with pytest.raises(ValueError, match="--resume --episodes 0"):
+        load_episode(killed)
+    assert record.main(["--env", "teleop/Carry-Velocity-v0", "--out", str(killed), "--resume",
+                        "--episodes", "0", "--no-progress"]) == 0  # fmt: skip
+    assert len(load_episode(killed)["action"]) == len(recorded["Velocity"][2])
 
 
 def test_refuses_an_existing_folder(recorded):

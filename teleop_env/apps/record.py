@@ -31,8 +31,8 @@ def record(args: argparse.Namespace) -> int:
 
     if args.env not in teleop_env.ENV_IDS:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
-    if args.episodes < 1:
-        raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
+    if args.episodes < (0 if args.resume else 1):  # --resume --episodes 0: recover, record nothing
+        raise ValueError(f"--episodes must be at least {0 if args.resume else 1}, got {args.episodes}")
     parse_spec(args.pilot)  # a bad pilot fails here, not in a worker after the dataset exists
     out = Path(args.out)
     if out.exists() and not (args.resume or args.force):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -74,6 +74,19 @@ class Task:
             raise ValueError(f"unknown reset options {unknown}; this task takes {list(allowed)}")
         return options
 
+    @staticmethod
+    def option_numbers(options: dict, name: str, default: Any, ranges: tuple[tuple[float, float], ...]):
+        """The reset option ``name`` (``default`` when absent): a number, or a tuple of as many
+        numbers as ``ranges``, each finite and inside its range; else ``ValueError`` naming it."""
+        value = options.get(name, default)
+        values = value if isinstance(value, tuple | list) else (value,)
+        if len(values) != len(ranges) or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and lo <= v <= hi  # NaN fails too
+            for v, (lo, hi) in zip(values, ranges, strict=False)
+        ):
+            raise ValueError(f"reset option {name} must be {_describe(ranges)}, got {value!r}")
+        return float(values[0]) if len(ranges) == 1 else tuple(float(v) for v in values)
+
     def object_mass(self, scene) -> float:
         """The task's object's mass in the scene's parameters (``SceneParams``), kg."""
         return scene.box_mass if self.object_name == "box" else scene.barbell_mass
@@ -102,3 +115,8 @@ class Task:
             if (g1 == gid and m.geom_bodyid[g2] == body) or (g2 == gid and m.geom_bodyid[g1] == body):
                 return True
         return False
+
+
+def _describe(ranges: tuple[tuple[float, float], ...]) -> str:
+    spans = [f"a number in [{lo:g}, {hi:g}]" for lo, hi in ranges]
+    return spans[0] if len(spans) == 1 else f"({', '.join(spans)})"

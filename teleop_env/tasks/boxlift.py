@@ -33,6 +33,8 @@ class BoxLift(Task):
         """Options: ``up`` (True: low to high, False: high to low)."""
         options = self.check_options(options, ("up",))
         s = self.sim.scene
+        if not isinstance(options.get("up", False), bool):
+            raise ValueError(f"reset option up must be True or False, got {options['up']!r}")
         self.up = bool(options.get("up", rng.integers(2)))
         half = s.box_size / 2
         low = (self.low_x, s.low_surface_height + half)

@@ -33,16 +33,23 @@ class Carry(Task):
         """Options: ``arm_pose`` (phi_1, phi_2) in rad, ``hold_in_place`` (the target is the start,
         for holding experiments), ``start_height`` in m, ``hold_for`` (s the goal must be held)."""
         options = self.check_options(options, ("arm_pose", "hold_in_place", "start_height", "hold_for"))
-        self.success_hold = float(options.get("hold_for", type(self).success_hold))
+        robot = self.sim.robot
+        self.success_hold = self.option_numbers(
+            options, "hold_for", type(self).success_hold, ((0.0, self.duration),)
+        )
         x0 = float(rng.uniform(-0.1, 0.1))
-        h0 = float(options.get("start_height", self.start_height))
+        h0 = self.option_numbers(
+            options, "start_height", self.start_height, ((robot.h_R_min, robot.h_R_max),)
+        )
         self.x_target = x0 + float(rng.uniform(*self.target_distance))
         self.h_target = float(rng.uniform(*self.target_height))
         if options.get("hold_in_place"):
             self.x_target, self.h_target = x0, h0
         phi_1 = HOLD_POSE[0] + float(rng.uniform(-0.05, 0.05))
         phi_2 = HOLD_POSE[1] + float(rng.uniform(-0.05, 0.05))
-        phi_1, phi_2 = options.get("arm_pose", (phi_1, phi_2))
+        phi_1, phi_2 = self.option_numbers(
+            options, "arm_pose", (phi_1, phi_2), (robot.phi_1_range, robot.phi_2_range)
+        )
         return Start(x=x0, h_R=h0, phi_1=phi_1, phi_2=phi_2, hold=True)
 
     def target_vector(self) -> tuple[float, float]:

@@ -67,6 +67,8 @@ def test_unknown_options_raise_naming_them(env):
     """An option the task does not take raises ValueError naming it."""
     with pytest.raises(ValueError, match="height"):
         env.reset(seed=0, options={"up": True, "height": 0.3})
+    with pytest.raises(ValueError, match="up must be True or False"):
+        env.reset(seed=0, options={"up": "no"})  # a string would read as True
 
 
 def test_target_vector_and_distance_at_the_start(env):

@@ -62,6 +62,17 @@ def test_unknown_options_raise_naming_them(env):
         env.reset(seed=0, options={"bogus": 1, "arm_pose": (2.0, -0.8)})
 
 
+@pytest.mark.parametrize(
+    "options",
+    [{"arm_pose": (float("nan"), -0.8)}, {"arm_pose": None}, {"arm_pose": (2.0,)}, {"arm_pose": (9.0, -0.8)},
+     {"start_height": None}, {"start_height": 1.0}, {"hold_for": -1.0}, {"hold_for": "1"}],
+)  # fmt: skip
+def test_bad_option_values_raise_naming_them(env, options):
+    """A value that would give NaN observations or an impossible start raises, naming the option."""
+    with pytest.raises(ValueError, match=f"reset option {next(iter(options))} must be"):
+        env.reset(seed=0, options=options)
+
+
 def test_target_vector_and_distance(env):
     """target_vector = (x_target - x_R, h_target - h_R) of the robot (its axle and CoM height), and
     distance = |dx| + 5 |dh| + 1 s x |x_R'|."""
