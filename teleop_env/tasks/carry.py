@@ -4,6 +4,7 @@ problem without the grasp)."""
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -31,11 +32,13 @@ class Carry(Task):
 
     def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
         """Options: ``arm_pose`` (phi_1, phi_2) in rad, ``hold_in_place`` (the target is the start,
-        for holding experiments), ``start_height`` in m, ``hold_for`` (s the goal must be held)."""
+        for holding experiments), ``start_height`` in m, ``hold_for`` (s the goal must be held;
+        longer than the episode: never succeeded). Values are checked (within the joint and
+        height ranges, finite)."""
         options = self.check_options(options, ("arm_pose", "hold_in_place", "start_height", "hold_for"))
         robot = self.sim.robot
         self.success_hold = self.option_numbers(
-            options, "hold_for", type(self).success_hold, ((0.0, self.duration),)
+            options, "hold_for", type(self).success_hold, ((0.0, math.inf),)
         )
         x0 = float(rng.uniform(-0.1, 0.1))
         h0 = self.option_numbers(
