@@ -1,6 +1,7 @@
 """Pilots by name, for the command-line tools: ``scripted:expert``, ``scripted:novice``,
-``replay:DATASET`` (the episode is the seed), ``sb3:PATH``, ``bc:PATH``, and a person:
-``human:gamepad[:MAP]``, ``human:keyboard``, ``human:events:FILE`` (:mod:`agents.human`)."""
+``replay:DATASET`` (the episode is the seed), ``sb3:PATH``, ``bc:PATH`` (pilot folders:
+:mod:`agents.pilot_files`), and a person: ``human:gamepad[:MAP]``, ``human:keyboard``,
+``human:events:FILE`` (:mod:`agents.human`)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,10 @@ def parse_spec(spec: str) -> tuple[str, str]:
         raise ValueError(f"pilot must be one of {[k + ':...' for k in PILOT_KINDS]}, got {spec!r}")
     if kind in ("replay", "sb3", "bc") and not arg:
         raise ValueError(f"{kind} pilots need a path: {kind}:PATH, got {spec!r}")
+    if kind in ("sb3", "bc"):  # a bad pilot folder fails here, in one line, before any worker starts
+        from agents.pilot_files import read_meta
+
+        read_meta(arg, kind)
     if kind == "human":
         from agents.devices import check_device_spec
 

@@ -1,6 +1,7 @@
 """Learned pilots: stable-baselines3 (PPO, SAC) trained in the environments, and behaviour cloning
 (a small torch MLP) trained from a LeRobot dataset. Each saved pilot is a folder with its weights
-and ``meta.json`` (algorithm, config, env ID and keyword arguments, seed, git commit)."""
+and ``meta.json`` (algorithm, config, env ID and keyword arguments, seed, git commit), data only:
+loading one runs no code from it (:mod:`agents.pilot_files`)."""
 
 from __future__ import annotations
 
@@ -8,13 +9,31 @@ import functools
 import json
 import math
 from collections import deque
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
+from agents.pilot_files import (
+    BC_WEIGHTS,
+    META,
+    NORMALIZATION,
+    PILOT_FORMAT,
+    POLICY,
+    TRAINING,
+    all_finite,
+    load_state_dict,
+    load_weights,
+    normalize_obs,
+    read_meta,
+    read_normalization,
+    set_normalization,
+    write_normalization,
+)
 from teleop_env.spaces import ACTION_SIZE
 
 
@@ -49,7 +68,8 @@ def _meta(path: Path, **meta: Any) -> None:
     from teleop_env.recording import git_commit
 
     path.mkdir(parents=True, exist_ok=True)
-    (path / "meta.json").write_text(json.dumps({**meta, "git_commit": git_commit()}, indent=2))
+    meta = {**meta, "format": PILOT_FORMAT, "git_commit": git_commit()}
+    (path / META).write_text(json.dumps(meta, indent=2))
 
 
 def _pilot_actions(path: Path, meta: dict[str, Any], env):
@@ -59,19 +79,89 @@ def _pilot_actions(path: Path, meta: dict[str, Any], env):
     config = meta.get("pilot_actions") or {}
     if config and env is None:
         raise ValueError(f"{path} acts through pilot actions {config}: it needs its environment")
-    return PilotActions.from_config(env, config)
+    try:
+        return PilotActions.from_config(env, config)
+    except (ValueError, TypeError) as err:
+        raise ValueError(f"{path / META}: pilot_actions: {err}") from None
 
 
 # --- stable-baselines3 ------------------------------------------------------------------------
 def _make_env(env_id: str, env_kwargs: dict, actions_config: dict[str, Any]):
-    import gymnasium as gym
-
     import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
     from agents.pilot_actions import PilotActions, PilotActionWrapper
 
     env = gym.make(env_id, **env_kwargs)
     actions = PilotActions.from_config(env, actions_config)
     return PilotActionWrapper(env, actions) if actions else env
+
+
+SB3_POLICY = "MlpPolicy"
+
+
+def _sb3_policy(path: Path, meta: dict[str, Any], observation_space, action_space):
+    """A fresh policy network of the stable-baselines3 pilot at ``path``, built from its
+    ``meta.json`` as its algorithm builds it (``_setup_model``), on these spaces."""
+    import stable_baselines3 as sb3
+
+    config = meta.get("config") or {}
+    policy_class = getattr(sb3, meta["algo"]).policy_aliases[SB3_POLICY]
+    kwargs = {"use_sde": config.get("use_sde", False), **config.get("policy_kwargs", {})}
+    try:
+        return policy_class(observation_space, action_space, lambda _: 0.0, **kwargs)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{path / META}: its config does not build a {meta['algo']} policy: {err}") from None
+
+
+def _save_sb3_weights(folder: Path, model, venv) -> None:
+    """The weights and statistics of a stable-baselines3 pilot: the policy's state dict, what
+    training needs besides to go on (its optimisers' state dicts and the tensors SB3 saves with
+    them, e.g. SAC's entropy coefficient) and the ``VecNormalize`` ``venv``'s statistics."""
+    import torch
+
+    folder.mkdir(parents=True, exist_ok=True)
+    params = model.get_parameters()  # state dicts by attribute name: "policy", "policy.optimizer", ...
+    variables = model._get_torch_save_params()[1]  # what SB3's own save writes besides
+    torch.save(params.pop("policy"), folder / POLICY)
+    torch.save({"state_dicts": params, "variables": {n: attrgetter(n)(model).detach() for n in variables}},
+               folder / TRAINING)  # fmt: skip
+    write_normalization(folder / NORMALIZATION, venv)
+
+
+def _load_sb3_training(path: Path, model) -> None:
+    """Give ``model`` (built from the ``meta.json`` at ``path``) the saved policy and training state."""
+    policy, training = load_weights(path / POLICY), load_weights(path / TRAINING)
+    try:
+        model.set_parameters({"policy": policy, **training["state_dicts"]}, exact_match=True, device="cpu")
+        for name, value in training["variables"].items():
+            attrgetter(name)(model).data.copy_(value)
+    except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as err:
+        first = str(err).strip().splitlines()[0]
+        files = f"{path / POLICY} and {path / TRAINING}"
+        raise ValueError(f"{files} do not fit the model of its meta.json: {first}") from None
+
+
+class _SavePilot(BaseCallback):
+    """Saves the pilot being trained as a pilot folder: in ``folder`` whenever called (as
+    EvalCallback's ``callback_on_new_best``), or, with ``every``, in ``folder/<timesteps>_steps``
+    every that many timesteps of this run (checkpoints)."""
+
+    def __init__(self, folder: Path, meta: dict[str, Any], every: int | None = None) -> None:
+        super().__init__()
+        self.folder, self.pilot_meta, self.every, self.last = folder, meta, every, 0
+
+    def _on_training_start(self) -> None:
+        self.last = self.model.num_timesteps  # a resumed run counts on from its pilot's timesteps
+
+    def _on_step(self) -> bool:
+        n = self.model.num_timesteps
+        if self.every is not None:
+            if n - self.last < self.every:
+                return True
+            self.last = n
+        out = self.folder if self.every is None else self.folder / f"{n}_steps"
+        _save_sb3_weights(out, self.model, self.model.get_vec_normalize_env())
+        _meta(out, **self.pilot_meta, total_timesteps=n)
+        return True
 
 
 class _TqdmCallback(BaseCallback):
@@ -102,7 +192,7 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     actions, environment arguments and observation statistics it was trained with."""
     import stable_baselines3 as sb3
     import torch
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
@@ -128,27 +218,32 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     eval_env = VecNormalize(
         make_vec_env(make, n_envs=1, seed=seed + 10_000), training=False, norm_reward=False
     )
-    if before:
-        venv = VecNormalize.load(str(Path(resume) / "vecnormalize.pkl"), train_env)
-        model = getattr(sb3, algo).load(Path(resume) / "model.zip", env=venv, device="cpu")
+    if before:  # the statistics, weights and optimiser state it was saved with, read as data
+        stats = read_normalization(Path(resume) / NORMALIZATION, train_env.observation_space.shape)
+        settings = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")
+        venv = VecNormalize(train_env, **{k: stats[k] for k in settings})
+        set_normalization(venv, stats)
+        model = getattr(sb3, algo)(SB3_POLICY, venv, seed=seed, verbose=0, device="cpu", **config)
+        _load_sb3_training(Path(resume), model)
+        model.num_timesteps = before["total_timesteps"]  # counts on, as a loaded model's does
         model.set_random_seed(seed)
     else:
         venv = VecNormalize(train_env)
-        model = getattr(sb3, algo)("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **config)
+        model = getattr(sb3, algo)(SB3_POLICY, venv, seed=seed, verbose=0, device="cpu", **config)
+    history = {"resumed_from": before} if before else {}
+    meta = dict(algo=algo, config=config, env_id=env_id, env_kwargs=env_kwargs, pilot_actions=actions_config,
+                seed=seed, n_envs=n_envs, command=command, **history)  # fmt: skip
     callbacks = CallbackList([
         EvalCallback(eval_env, n_eval_episodes=3, eval_freq=max(steps // (10 * n_envs), 1000),
-                     best_model_save_path=str(out / "best"), log_path=str(out / "eval"), verbose=0),
-        CheckpointCallback(save_freq=max(steps // (5 * n_envs), 1000), save_path=str(out / "checkpoints")),
+                     callback_on_new_best=_SavePilot(out / "best", meta), log_path=str(out / "eval"),
+                     verbose=0),
+        _SavePilot(out / "checkpoints", meta, every=max(steps // 5, 1000 * n_envs)),
         _TqdmCallback(steps, disable=not progress),
     ])  # fmt: skip
     eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics
     model.learn(total_timesteps=steps, callback=callbacks, reset_num_timesteps=before is None)
-    model.save(out / "model")
-    venv.save(str(out / "vecnormalize.pkl"))
-    total = steps + (before["total_timesteps"] if before else 0)
-    history = {"resumed_from": before} if before else {}
-    _meta(out, algo=algo, config=config, total_timesteps=total, env_id=env_id, env_kwargs=env_kwargs,
-          pilot_actions=actions_config, seed=seed, n_envs=n_envs, command=command, **history)  # fmt: skip
+    _save_sb3_weights(out, model, venv)
+    _meta(out, **meta, total_timesteps=steps + (before["total_timesteps"] if before else 0))
     venv.close()
     return out
 
@@ -156,9 +251,9 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
 def _resumed(path: str | Path, env_id: str, algo: str, env_kwargs: dict) -> dict[str, Any]:
     """The ``meta.json`` of a pilot to train further, checked against the request."""
     path = Path(path)
-    if not (path / "meta.json").exists() or not (path / "model.zip").exists():
-        raise ValueError(f"{path} is not a trained stable-baselines3 pilot (no meta.json and model.zip)")
-    meta = json.loads((path / "meta.json").read_text())
+    meta = read_meta(path, "sb3")
+    if not (path / TRAINING).exists():
+        raise ValueError(f"{path / TRAINING} is missing: the pilot flies, but its training cannot go on")
     if (meta.get("env_id"), meta.get("algo")) != (env_id, algo):
         was = f"{meta.get('algo')} pilot of {meta.get('env_id')}"
         raise ValueError(f"{path} is a {was}, not {algo} of {env_id}")
@@ -173,27 +268,25 @@ class SB3Pilot:
 
     kind = "sb3"
 
-    def __init__(self, path: str | Path, env=None) -> None:
-        import pickle
-
-        import stable_baselines3 as sb3
-
+    def __init__(self, path: str | Path, env: gym.Env) -> None:
         path = Path(path)
-        if not (path / "meta.json").exists():
-            raise ValueError(f"{path} is not a trained pilot (no meta.json)")
-        self.meta = json.loads((path / "meta.json").read_text())
-        self.model = getattr(sb3, self.meta["algo"]).load(path / "model", device="cpu")
-        with open(path / "vecnormalize.pkl", "rb") as f:
-            self.norm = pickle.load(f)
+        self.meta = read_meta(path, "sb3")
+        if env is None:
+            raise ValueError(f"{path}: a stable-baselines3 pilot is rebuilt on its environment's spaces")
         self.actions = _pilot_actions(path, self.meta, env)
+        self.norm = read_normalization(path / NORMALIZATION, env.observation_space.shape)
+        actions_space = env.action_space if self.actions is None else self.actions.space
+        self.policy = _sb3_policy(path, self.meta, env.observation_space, actions_space)
+        load_state_dict(self.policy, path / POLICY)
+        self.policy.set_training_mode(False)
 
     def reset(self, seed: int | None = None) -> None:
         if self.actions is not None:
             self.actions.reset()
 
     def act(self, observation: np.ndarray) -> np.ndarray:
-        obs = self.norm.normalize_obs(np.asarray(observation, dtype=np.float32)[None])
-        action, _ = self.model.predict(obs, deterministic=True)
+        obs = normalize_obs(self.norm, np.asarray(observation, dtype=np.float32)[None])
+        action, _ = self.policy.predict(obs, deterministic=True)
         if self.actions is None:
             return action[0].astype(np.float32)
         return self.actions(action[0], observation)
@@ -248,8 +341,6 @@ def _lean_labels(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, pilots: 
     demonstrator's reflex held with them: :func:`~agents.pilot_actions.reflex_lean` on the body
     state and the felt force as a scripted demonstrator sensed them (its postural and task delays,
     its force low-pass; ``pilots`` maps an episode to its sidecar pilot spec)."""
-    import gymnasium as gym
-
     from agents.pilot_actions import PilotActions, felt_force, reflex_lean
     from agents.scripted import PROFILES, PilotProfile
 
@@ -303,11 +394,24 @@ def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_ra
     hf = ds.hf_dataset.with_format("numpy")
     obs = np.stack(hf["observation.state"]).astype(np.float32)
     act = np.stack(hf["action"]).astype(np.float32)
+    for feature, x in (("observation.state", obs), ("action", act)):
+        _require_finite(dataset, feature, x, ds.meta.features[feature].get("names"))
     episode = np.asarray(hf["episode_index"])
     if lean_range_deg is not None:
         pilots = {m["episode_index"]: m.get("pilot", {}) for m in meta}
         act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id, lean_range_deg)
     return obs, act, episode, episodes
+
+
+def _require_finite(dataset: Path, feature: str, x: np.ndarray, names: list[str] | None) -> None:
+    """ValueError naming the dataset, the frames and the columns if ``x`` has NaN or inf values: a
+    network fitted to them would be NaN itself, or learn from a broken recording."""
+    bad = ~np.isfinite(x)
+    if bad.any():
+        columns = [names[c] if names else str(c) for c in np.flatnonzero(bad.any(axis=0))]
+        frames = f"{int(bad.any(axis=1).sum())} of {len(x)} frames"
+        raise ValueError(f"{dataset}: {frames} have NaN or infinite {feature} (columns "
+                         f"{', '.join(columns)}); BC trains on finite data only")  # fmt: skip
 
 
 def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, lr: float,
@@ -333,8 +437,8 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, 
             opt.zero_grad()
             loss.backward()
             opt.step()
-    ckpt = {"state_dict": net.state_dict(), "mean": mean, "std": std, "hidden": hidden,
-            "history": list(history), "chunk": chunk}  # fmt: skip
+    ckpt = {"state_dict": net.state_dict(), "mean": torch.from_numpy(mean), "std": torch.from_numpy(std),
+            "hidden": hidden, "history": list(history), "chunk": chunk}  # fmt: skip
     return ckpt, loss.item()
 
 
@@ -407,11 +511,22 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
 
 
 def _save_bc(out: Path, ckpt: dict, meta: dict, loss: float) -> None:
+    """Write the BC pilot (every fit, DAgger's too, is saved here)."""
+    _write_bc_weights(out, ckpt, loss)
+    _meta(out, **meta, final_loss=loss)
+
+
+def _write_bc_weights(out: Path, ckpt: dict[str, Any], loss: float | None = None) -> None:
+    """``bc.pt``: tensors, ints and lists only, so that it loads with ``weights_only=True``;
+    ValueError, and nothing written, if the network, its normaliser or the loss is not finite."""
     import torch
 
+    if not (all_finite(*ckpt["state_dict"].values(), ckpt["mean"], ckpt["std"])
+            and (loss is None or math.isfinite(loss))):  # fmt: skip
+        raise ValueError(f"{out / BC_WEIGHTS}: the fitted network is not finite (final loss {loss}); not "
+                         "written. Look for NaN or infinite values in what it was fitted to")  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
-    torch.save(ckpt, out / "bc.pt")
-    _meta(out, **meta, final_loss=loss)
+    torch.save(ckpt, out / BC_WEIGHTS)
 
 
 class BCPilot:
@@ -421,22 +536,21 @@ class BCPilot:
 
     kind = "bc"
 
-    def __init__(self, path: str | Path, env=None) -> None:
-        import torch
-
+    def __init__(self, path: str | Path, env: gym.Env | None = None) -> None:
         path = Path(path)
-        if not (path / "bc.pt").exists():
-            raise ValueError(f"{path} is not a behaviour-cloning pilot (no bc.pt)")
-        meta = json.loads((path / "meta.json").read_text()) if (path / "meta.json").exists() else {}
-        self.actions = _pilot_actions(path, meta, env)
-        ckpt = torch.load(path / "bc.pt", weights_only=False)
-        self.mean, self.std = ckpt["mean"], ckpt["std"]
-        self.frames, self.spacing = ckpt.get("history", (1, 1))
+        self.actions = _pilot_actions(path, read_meta(path, "bc"), env)
+        file = path / BC_WEIGHTS
+        ckpt = load_weights(file)
+        try:
+            self.mean, self.std = ckpt["mean"].numpy(), ckpt["std"].numpy()
+            self.frames, self.spacing = (int(v) for v in ckpt["history"])
+            self.chunk, hidden, state = int(ckpt["chunk"]), int(ckpt["hidden"]), ckpt["state_dict"]
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise ValueError(f"{file} is not a BC checkpoint ({type(err).__name__}: {err})") from None
         self.past: deque[np.ndarray] = deque(maxlen=(self.frames - 1) * self.spacing + 1)  # oldest first
-        self.chunk = ckpt.get("chunk", 1)
         self.plans: deque[np.ndarray] = deque(maxlen=self.chunk)  # newest first, (chunk, actions) each
-        self.net = _mlp(len(self.mean), ACTION_SIZE * self.chunk, ckpt["hidden"])
-        self.net.load_state_dict(ckpt["state_dict"])
+        self.net = _mlp(len(self.mean), ACTION_SIZE * self.chunk, hidden)
+        load_state_dict(self.net, file, state)
         self.net.eval()
 
     def reset(self, seed: int | None = None) -> None:

@@ -158,7 +158,8 @@ def main(argv: list[str] | None = None) -> int:
         pilots = list(sweep.values) if sweep is not None and sweep.over_pilots else (
             args.pilots or "scripted:expert").split(",")  # fmt: skip
         for pl in pilots:
-            parse_spec(resolve(pl, args.task, mappings[0]))
+            for m in mappings:  # a templated pilot names a folder per mapping
+                parse_spec(resolve(pl, args.task, m))
         env_id = f"teleop/{args.task}-{mappings[0]}-v0"
         if sweep is not None:
             sweeps.validate(sweep, env_id, kwargs)
@@ -169,9 +170,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = Path(args.out)
     command = " ".join(["teleop-compare", *(sys.argv[1:] if argv is None else argv)])
-    if sweep is not None:
-        return sweeps.run(args, sweep, mappings, pilots, seed_list, kwargs, out, command)
-    return run_compare(args, mappings, pilots, seed_list, kwargs, out, command)
+    try:  # a pilot whose weights do not load fails in its first episode, in one line too
+        if sweep is not None:
+            return sweeps.run(args, sweep, mappings, pilots, seed_list, kwargs, out, command)
+        return run_compare(args, mappings, pilots, seed_list, kwargs, out, command)
+    except ValueError as err:
+        print(f"teleop-compare: {err}", file=sys.stderr)
+        return 2
 
 
 def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str], seed_list: list[int],

@@ -48,8 +48,13 @@ def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
     assert meta["command"].startswith("teleop-train --env teleop/Carry-DCM-v0 --steps 2048")
     assert meta["pilot_actions"]["reflex"]  # Carry's learned pilots choose their lean
     assert meta["config"]["n_steps"] == default_config("teleop/Carry-DCM-v0", "PPO")["n_steps"]
-    assert (out / "vecnormalize.pkl").exists()
+    files = {p.name for p in out.iterdir() if p.is_file()}
+    assert files == {"meta.json", "policy.pt", "training.pt", "vecnormalize.json"}  # data only
+    assert meta["format"] == 2
     _act_a_little(f"sb3:{out}")
+    (checkpoint,) = (out / "checkpoints").iterdir()
+    assert json.loads((checkpoint / "meta.json").read_text())["total_timesteps"] == 2000
+    _act_a_little(f"sb3:{checkpoint}")  # checkpoints are pilot folders too
 
     more = tmp_path / "more"
     args = ["--env", "teleop/Carry-DCM-v0", "--steps", "2048", "--resume", str(out), "--no-progress"]
@@ -57,6 +62,13 @@ def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
     meta = json.loads((more / "meta.json").read_text())
     assert meta["total_timesteps"] == 4096 and meta["resumed_from"]["path"] == str(out)
     assert meta["pilot_actions"] == meta["resumed_from"]["pilot_actions"]
+    # The statistics went on from the saved ones (a fresh start would have counted 2048 steps again).
+    counts = [json.loads((p / "vecnormalize.json").read_text())["obs_rms"]["count"] for p in (out, more)]
+    assert counts[1] == pytest.approx(2 * counts[0], rel=1e-3)
+    adam = [torch.load(p / "training.pt", weights_only=True)["state_dicts"]["policy.optimizer"]["state"][0]
+            for p in (out, more)]  # fmt: skip
+    assert adam[1]["step"] == 2 * adam[0]["step"]  # and so did the optimiser's
+    assert [p.name for p in (more / "checkpoints").iterdir()] == ["4048_steps"]  # the steps count on
     _act_a_little(f"sb3:{more}")
     wrong = ["--env", "teleop/Carry-Manual-v0", "--resume", str(out), "--out", str(tmp_path / "x")]
     assert train.main(wrong) == 2  # a pilot of another ID
