@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -86,8 +87,12 @@ def load_weights(file: Path) -> Any:
     try:
         return torch.load(file, map_location="cpu", weights_only=True)
     except Exception as err:  # torch raises several types, and each means: not plain weights
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise ValueError(f"{file} does not load as plain weights (weights_only=True): {first}") from None
+        # torch's message advises weights_only=False; keep only what it found in the file.
+        text = str(err)
+        found = re.search(r"WeightsUnpickler error:\s*(.+?)(?:\s+Please use|\n\n|$)", text, re.S)
+        reason = found.group(1) if found else (text.strip().splitlines() or [type(err).__name__])[0]
+        reason = " ".join(reason.split())
+        raise ValueError(f"{file} does not load as plain weights (weights_only=True: {reason})") from None
 
 
 def load_state_dict(module, file: Path, state: Any | None = None) -> None:
