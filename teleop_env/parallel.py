@@ -13,6 +13,7 @@ import multiprocessing
 import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from tqdm import tqdm
@@ -72,17 +73,19 @@ def _bounded(submit: Callable[[tuple], Any], wait: Callable[[Any], Any], jobs: l
 
 def _pool_imap(fn: Callable[..., Any], jobs: list[tuple], workers: int) -> Iterator[Any]:
     # spawn, not fork: the parent may hold torch threads and OpenGL contexts a fork would copy.
-    pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_worker_started)
+    # ProcessPoolExecutor, not multiprocessing.Pool: a worker that dies (a crash, the OOM killer)
+    # fails the run with BrokenProcessPool, where a Pool would replace it and wait forever.
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_started)
     done = False
     try:
-        yield from _bounded(lambda job: pool.apply_async(fn, job), lambda r: r.get(), jobs, 2 * workers)
+        yield from _bounded(lambda job: pool.submit(fn, *job), lambda f: f.result(), jobs, 2 * workers)
         done = True
     finally:
-        if done:
-            pool.close()
-        else:  # interrupted (Ctrl-C, SIGTERM) or failed: the episodes in flight are not wanted
-            pool.terminate()
-        pool.join()
+        if not done:  # interrupted (Ctrl-C, SIGTERM) or failed: the episodes in flight are not wanted
+            for process in list(getattr(pool, "_processes", {}).values()):  # no public terminate
+                process.terminate()  # before Python 3.14
+        pool.shutdown(wait=done, cancel_futures=True)
 
 
 def _worker_started() -> None:

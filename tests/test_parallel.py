@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -27,6 +28,19 @@ def test_worker_processes_give_the_serial_results_in_order():
     pooled = list(parallel.imap(run_episode, JOBS, workers=2, progress=False))
     assert [e.seed for e in pooled] == [0, 1, 2]
     np.testing.assert_equal(_metrics(pooled), _metrics(serial))  # NaNs compare equal here
+
+
+def _dies_at_two(x: int) -> int:
+    if x == 2:
+        os._exit(3)  # as a segfault or the OOM killer would end it
+    return x
+
+
+def test_a_worker_that_dies_fails_the_run_instead_of_hanging_it():
+    from concurrent.futures.process import BrokenProcessPool
+
+    with pytest.raises(BrokenProcessPool):
+        list(parallel.imap(_dies_at_two, [(i,) for i in range(6)], workers=2, progress=False))
 
 
 def test_bad_worker_counts_are_refused():
