@@ -28,9 +28,10 @@ xvfb:
 	  else $$sudo apt-get update -qq && $$sudo apt-get install -y -qq xvfb >/dev/null \
 	    || echo "make: installing xvfb failed: the live-view test will skip"; fi; }
 
+# The suite over two processes (pytest-xdist), a file per process so that module fixtures run once.
 test: $(STAMP) xvfb
 	$(VENV)/bin/ruff check .
-	MUJOCO_GL=egl HF_HUB_OFFLINE=1 $(VENV)/bin/python -m pytest -q
+	MUJOCO_GL=egl HF_HUB_OFFLINE=1 $(VENV)/bin/python -m pytest -q -n 2 --dist loadfile
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
