@@ -14,8 +14,13 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 
 import gymnasium as gym
 
+from teleop_env import quiet
 from teleop_env.mappings import MAPPINGS, Mapping
 from teleop_env.tasks import TASKS
+
+# Every entry point (the apps, the LeRobot plugin, a script) comes through here, before LeRobot
+# logs its failed torchcodec load.
+quiet.silence_torchcodec()
 
 __version__ = "0.1.0"
 

@@ -90,6 +90,12 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
     return feats
 
 
+def task_text(env: gym.Env) -> str:
+    """The dataset's ``task`` string of an environment (LeRobot's language instruction)."""
+    u = env.unwrapped
+    return f"{u.task_name} with the {u.mapping_name} mapping"
+
+
 def git_commit() -> str | None:
     try:
         out = subprocess.run(
@@ -146,7 +152,7 @@ class EpisodeLogger(gym.Wrapper):
         self.video = tuple(video)
         self.pilot_info = pilot or {}
         self.frame_source = frame_source
-        self.task_text = f"{u.task_name} with the {u.mapping_name} mapping"
+        self.task_text = task_text(env)
         extra = frame_source.frame_features() if frame_source is not None else None
         self._features = features(env, self.video, video_size, extra)
         self._video_size = video_size
@@ -352,7 +358,7 @@ class TeleopRecorder(EpisodeLogger):
 
         self.dataset = LeRobotDataset.create(
             self.repo_id, fps=self._fps, features=self._features, root=self.root,
-            robot_type=durability.ROBOT_TYPE, use_videos=bool(self.video),
+            robot_type=durability.ROBOT_TYPE, use_videos=bool(self.video), video_backend="pyav",
         )  # fmt: skip
         durability.commit(self.root, 0, None)
 
@@ -389,7 +395,7 @@ class TeleopRecorder(EpisodeLogger):
             if self.dataset is None:
                 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
+                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root, video_backend="pyav")
             for frame in episode.frames:
                 self.dataset.add_frame(frame)
             self.dataset.save_episode()

@@ -3,8 +3,11 @@
 Load this module with ``--env.discover_packages_path=teleop_env.lerobot_plugin`` and pick an ID with
 ``--env.type=teleop --env.task=<Task>-<Mapping>-v0``. It registers ``teleop_lerobot/<ID>``: the
 same environments with the dict observation LeRobot expects (``agent_pos`` -> observation.state,
-``environment_state`` -> observation.environment_state, the features of our datasets), and
-``is_success`` in ``info``.
+``environment_state`` -> observation.environment_state, the features of our datasets),
+``is_success`` in ``info``, and ``render()`` frames of the tracking camera, from which
+``lerobot-eval`` writes its videos (``--env.width``, ``--env.height``, ``--env.camera``;
+``--env.render_mode=null`` renders nothing, and then ``lerobot-eval`` must be given
+``--eval.recording=true`` or it fails writing its videos).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from lerobot.utils.constants import ACTION, OBS_ENV_STATE, OBS_STATE
 
 import teleop_env
 from teleop_env.params import HMIParams
+from teleop_env.recording import task_text
 from teleop_env.spaces import ACTION_SIZE, ENVIRONMENT_STATE_FIELDS, OBSERVATION_SIZE
 
 NAMESPACE = "teleop_lerobot"
@@ -30,6 +34,8 @@ class LeRobotObservation(gym.ObservationWrapper):
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
+        # What LeRobot hands a language-conditioned policy: the ``task`` of our datasets.
+        self.task_description = task_text(env)
         n = env.observation_space.shape[0]
         self.observation_space = gym.spaces.Dict(
             {
@@ -78,6 +84,12 @@ class TeleopEnvConfig(EnvConfig):
     task: str | None = "Carry-DCM-v0"
     fps: int = round(HMIParams().pilot_rate)
     episode_length: int | None = None  # pilot steps; None: the registration's limit
+    # lerobot-eval renders every step of up to 10 episodes for its videos; software rendering
+    # (MUJOCO_GL=egl without a GPU) costs a few ms per frame at this size.
+    render_mode: str | None = "rgb_array"
+    width: int = 320
+    height: int = 240
+    camera: str = "tracking"
     features: dict[str, PolicyFeature] = field(
         default_factory=lambda: {
             ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(ACTION_SIZE,)),
@@ -103,4 +115,6 @@ class TeleopEnvConfig(EnvConfig):
 
     @property
     def gym_kwargs(self) -> dict:
-        return {} if self.episode_length is None else {"max_episode_steps": self.episode_length}
+        view = {"render_mode": self.render_mode, "camera": self.camera, "width": self.width,
+                "height": self.height}  # fmt: skip
+        return view if self.episode_length is None else {**view, "max_episode_steps": self.episode_length}
