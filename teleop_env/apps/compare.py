@@ -11,6 +11,9 @@ The episodes use the benchmark seeds unless ``--first-seed`` says otherwise (``t
 
     teleop-compare --task Carry --pilots scripted:expert,scripted:novice --seeds 10 --out out/compare
     teleop-compare --task Carry --sweep payload_mass=0.5,1.5,2.5 --seeds 20 --out out/sweep_payload
+    teleop-compare --task Carry --seeds 1 --video out/compare/videos   # one video per mapping
+
+``--video DIR`` writes each episode's video as ``teleop-eval --video`` does.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import sys
 from pathlib import Path
 
 from teleop_env import parallel, seeds
+from teleop_env.apps import outputs
 from teleop_env.seeds import describe
 
 PLOT_METRICS = (
@@ -128,7 +132,10 @@ def parser() -> argparse.ArgumentParser:
         "payload_mass=0.5,1.5,2.5 or K_fb=0,0.5,1) or of the pilot (pilot=scripted:expert,scripted:novice); "
         "writes sweep.md, sweep.csv, sweep.json and a figure per metric against the value",
     )  # fmt: skip
-    p.add_argument("--out", default="out/compare", help="folder for the table, CSV and plots")
+    p.add_argument(
+        "--out", default="out/compare", help="folder for the table, CSV and plots (default: %(default)s)"
+    )
+    p.add_argument("--video", metavar="DIR", help="write every episode's video in this folder (no --sweep)")
     p.add_argument("--no-progress", action="store_true")
     parallel.add_arguments(p)
     return p
@@ -153,6 +160,8 @@ def main(argv: list[str] | None = None) -> int:
         if not isinstance(kwargs, dict):
             raise ValueError(f"--kwargs must be a JSON object, got {args.kwargs!r}")
         sweep = sweeps.parse(args.sweep) if args.sweep else None
+        if sweep is not None and args.video is not None:
+            raise ValueError("--video writes the episodes of one comparison: run it without --sweep")
         if sweep is not None and sweep.over_pilots and args.pilots is not None:
             raise ValueError("give the pilots either in --pilots or in --sweep pilot=..., not both")
         pilots = list(sweep.values) if sweep is not None and sweep.over_pilots else (
@@ -165,31 +174,35 @@ def main(argv: list[str] | None = None) -> int:
             sweeps.validate(sweep, env_id, kwargs)
         elif kwargs:
             sweeps.check_kwargs(env_id, kwargs, "--kwargs")
+        out = outputs.folder(args.out, "--out")
+        videos = outputs.folder(args.video, "--video") if args.video is not None else None
     except (ValueError, json.JSONDecodeError) as err:
         print(f"teleop-compare: {err}", file=sys.stderr)
         return 2
-    out = Path(args.out)
     command = " ".join(["teleop-compare", *(sys.argv[1:] if argv is None else argv)])
     try:  # a pilot whose weights do not load fails in its first episode, in one line too
         if sweep is not None:
             return sweeps.run(args, sweep, mappings, pilots, seed_list, kwargs, out, command)
-        return run_compare(args, mappings, pilots, seed_list, kwargs, out, command)
+        return run_compare(args, mappings, pilots, seed_list, kwargs, out, command, videos)
     except ValueError as err:
         print(f"teleop-compare: {err}", file=sys.stderr)
         return 2
 
 
 def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str], seed_list: list[int],
-                kwargs: dict, out: Path, command: str) -> int:  # fmt: skip
+                kwargs: dict, out: Path, command: str, videos: Path | None = None) -> int:  # fmt: skip
     from teleop_env.apps.jobs import run_episode
     from teleop_env.evaluation import markdown_table, rows, write_csv
     from teleop_env.recording import git_commit
 
     commit = git_commit()  # the code the episodes run, read before they do
     # The first pilot's first episode on each mapping keeps its trace, for the plots.
+    def video(env_id: str, pilot: str, seed: int) -> str | None:
+        return None if videos is None else str(outputs.episode_video(videos, env_id, pilot, seed))
+
     jobs = [
         (f"teleop/{args.task}-{m}-v0", resolve(pl, args.task, m), s, kwargs,
-         s == seed_list[0] and pl == pilots[0])
+         s == seed_list[0] and pl == pilots[0], video(f"teleop/{args.task}-{m}-v0", pl, s))
         for m in mappings for pl in pilots for s in seed_list
     ]  # fmt: skip
     names = [pl for _ in mappings for pl in pilots for _ in seed_list]
@@ -202,7 +215,6 @@ def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str]
         results.setdefault((ep.env_id, ep.pilot), []).append(ep)
         if ep.trace:
             traces[ep.env_id.split("-")[1]] = ep
-    out.mkdir(parents=True, exist_ok=True)
     table = rows(results)
     md = markdown_table(table)
     header = f"`{command}` at commit {commit}, {describe(seed_list)}; mean [95 % CI]"
@@ -211,6 +223,8 @@ def run_compare(args: argparse.Namespace, mappings: list[str], pilots: list[str]
     plots = [*plot_traces(traces, out), plot_bars(table, out)]
     print(md)
     print(f"wrote {out / 'compare.md'}, {out / 'compare.csv'} and " + ", ".join(str(p) for p in plots))
+    if videos is not None:
+        print(f"wrote {len(jobs)} episode video(s) to {videos}")
     return 0
 
 

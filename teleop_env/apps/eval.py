@@ -5,6 +5,11 @@ benchmark seeds (``teleop_env/seeds.py``) unless ``--first-seed`` says otherwise
 
     teleop-eval --env teleop/Carry-DCM-v0 --pilot scripted:expert --seeds 20 --out out/eval
     teleop-eval --env teleop/Carry-DCM-v0 --seeds 5 --first-seed 0     # development seeds 0-4
+    teleop-eval --env teleop/Carry-Manual-v0 --seeds 2 --video out/videos   # and watch them
+
+``--video DIR`` writes each episode's tracking-camera video, with the haptic force on the pilot
+and their lean drawn on it, to ``DIR/<Task>-<Mapping>_<pilot>_seed<N>.mp4`` (made by the process
+that runs the episode; rendering without a GPU costs about 60 ms a frame at 25 frames/s).
 """
 
 from __future__ import annotations
@@ -12,10 +17,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from agents.factory import is_human, parse_spec
 from teleop_env import parallel, seeds
+from teleop_env.apps import outputs
 
 
 def parser() -> argparse.ArgumentParser:
@@ -27,11 +32,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--pilot",
         default="scripted:expert",
-        help="comma-separated pilots: scripted:PROFILE, replay:DATASET, sb3:PATH, bc:PATH, human:DEVICE",
+        help="comma-separated pilots: scripted:PROFILE (expert, noisy, novice), replay:DATASET, sb3:PATH, "
+        "bc:PATH, human:gamepad[:MAP], human:keyboard, human:events:FILE (default: %(default)s)",
     )
     seeds.add_arguments(p, 10)
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
-    p.add_argument("--out", default="out/eval", help="folder for eval.csv and eval.json")
+    p.add_argument("--out", default="out/eval", help="folder for eval.csv and eval.json (default: out/eval)")
+    p.add_argument("--video", metavar="DIR", help="write every episode's video in this folder (no person's)")
     p.add_argument("--no-progress", action="store_true")
     parallel.add_arguments(p)
     return p
@@ -53,7 +60,15 @@ def main(argv: list[str] | None = None) -> int:
         for pl in pilots:
             parse_spec(pl)
         machine = [pl for pl in pilots if not is_human(pl)]
-        jobs = [(e, pl, s, kwargs) for e in envs for pl in machine for s in seed_list]
+        if args.video is not None and len(machine) < len(pilots):
+            raise ValueError("--video records machine pilots; a person flies in the live view "
+                             "(teleop-pilot --record keeps their flight)")  # fmt: skip
+        out = outputs.folder(args.out, "--out")
+        videos = outputs.folder(args.video, "--video") if args.video is not None else None
+        jobs = [
+            (e, pl, s, kwargs, False, videos and str(outputs.episode_video(videos, e, pl, s)))
+            for e in envs for pl in machine for s in seed_list
+        ]  # fmt: skip
         results: dict = {}
         for ep in parallel.imap(run_episode, jobs, workers=args.workers, ray=args.ray, desc="teleop-eval",
                                 progress=not args.no_progress):  # fmt: skip
@@ -69,8 +84,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"teleop-eval: {err}", file=sys.stderr)
         return 2
     table = rows(results)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     write_csv(table, out / "eval.csv")
     report = {
         f"{env_id} {pilot}": {
@@ -83,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{seeds.describe(seed_list)}; mean [95 % CI]")
     print(markdown_table(table))
     print(f"wrote {out / 'eval.csv'} and {out / 'eval.json'}")
+    if videos is not None:
+        print(f"wrote {len(jobs)} episode video(s) to {videos}")
     return 0
 
 

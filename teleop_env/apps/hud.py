@@ -1,11 +1,14 @@
 """The heads-up display of the live view, drawn with pygame from one dict of values (:class:`Hud`):
-what the person feels and does, what the robot does, and how the task and the session go."""
+what the person feels and does, what the robot does, and how the task and the session go; and
+its two main gauges on a video frame (:class:`FrameGauges`, drawn with Pillow)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 BG = (22, 24, 30)  # the panel's background; the live-view test looks for it
 PANEL_LINE = (60, 64, 76)
@@ -255,3 +258,41 @@ class HudPainter:
     ) -> None:
         xa, xb = self._x(x, w, lo, hi, a), self._x(x, w, lo, hi, b)
         self.pg.draw.rect(surface, colour, (xa, y - 3, max(xb - xa, 1), 18))
+
+
+# --- the same gauges drawn on a video frame (teleop-eval --video) -----------------------------
+class FrameGauges:
+    """Draws the haptic force on the pilot (against ±F_max) and their lean (against the ±lean
+    limit) as two bars with their values at the top left of a video frame, in the live view's
+    colours: the overlay of :class:`teleop_env.video.EpisodeVideo`."""
+
+    def __init__(self, F_max: float, lean_limit: float) -> None:
+        self.F_max, self.lean_limit = F_max, lean_limit
+        self._font: Any = None
+
+    def __call__(self, image: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        from PIL import Image, ImageDraw, ImageFont
+
+        h, w = image.shape[:2]
+        unit = max(6, h // 24)  # the text height, px; scales with the frame
+        if self._font is None:
+            self._font = ImageFont.load_default(unit)
+        picture = Image.fromarray(image)
+        draw = ImageDraw.Draw(picture, "RGBA")
+        pad, bar_w = unit // 2, max(20, w // 4)
+        label_w = round(6.5 * unit)
+        rows = (
+            (f"F {info['F_hmi']:+4.0f} N", info["F_hmi"] / self.F_max, FORCE),
+            (f"lean {math.degrees(info['theta_H']):+4.1f}°", info["theta_H"] / self.lean_limit, LEAN),
+        )
+        draw.rectangle((0, 0, 3 * pad + label_w + bar_w, pad + len(rows) * (unit + pad)), fill=(*BG, 190))
+        for i, (text, fraction, colour) in enumerate(rows):
+            y = pad + i * (unit + pad)
+            draw.text((pad, y), text, fill=TEXT, font=self._font)
+            x0, x1 = 2 * pad + label_w, 2 * pad + label_w + bar_w
+            centre = (x0 + x1) // 2
+            end = centre + round(max(-1.0, min(1.0, fraction)) * bar_w / 2)
+            draw.rectangle((x0, y + 1, x1, y + unit - 1), fill=BAR_BG)
+            draw.rectangle((min(centre, end), y + 1, max(centre, end), y + unit - 1), fill=colour)
+            draw.line((centre, y, centre, y + unit), fill=TEXT)
+        return np.asarray(picture)

@@ -12,12 +12,19 @@ from teleop_env.recording import EpisodeLogger, RecordedEpisode
 
 
 def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None = None,
-                trace: bool = False) -> Episode:  # fmt: skip
-    """One episode of the pilot ``pilot_spec`` on ``env_id``, reset with ``seed``."""
+                trace: bool = False, video: str | None = None) -> Episode:  # fmt: skip
+    """One episode of the pilot ``pilot_spec`` on ``env_id``, reset with ``seed``; with ``video``
+    (an .mp4 path), its tracking-camera video with the haptic force and lean drawn on it."""
     import teleop_env  # noqa: F401  (registers the IDs in a fresh worker process)
 
     env = gym.make(env_id, **(env_kwargs or {}))
     try:
+        if video is not None:
+            from teleop_env.apps.hud import FrameGauges
+            from teleop_env.video import EpisodeVideo
+
+            u = env.unwrapped
+            env = EpisodeVideo(env, video, overlay=FrameGauges(u.hmi_params.F_max, u.pilot_params.lean_limit))
         pilot, _ = make_pilot(pilot_spec, env, seed)
         return rollout(env, pilot, seed, label=pilot_spec, trace=trace)
     finally:

@@ -70,3 +70,47 @@ def test_pilot_templates_name_one_pilot_per_mapping():
     spec = "sb3:agents/zoo/ppo_{task}_{mapping}"
     assert compare.resolve(spec, "Carry", "DCM") == "sb3:agents/zoo/ppo_carry_dcm"
     assert compare.resolve("scripted:expert", "Carry", "DCM") == "scripted:expert"
+
+
+def _frames(path) -> int:
+    import av
+
+    with av.open(str(path)) as container:
+        return sum(1 for _ in container.decode(video=0))
+
+
+def test_teleop_eval_writes_a_video_per_episode(tmp_path, capsys):
+    videos = tmp_path / "made" / "videos"  # made, parents included
+    args = ["--env", "teleop/Carry-Manual-v0", "--seeds", "2", "--first-seed", "0", "--no-progress",
+            "--kwargs", '{"duration": 0.4}', "--out", str(tmp_path / "eval"), "--video", str(videos)]  # fmt: skip
+    assert eval_app.main(args) == 0
+    assert f"wrote 2 episode video(s) to {videos}" in capsys.readouterr().out
+    names = sorted(p.name for p in videos.iterdir())
+    assert names == ["Carry-Manual_scripted-expert_seed0.mp4", "Carry-Manual_scripted-expert_seed1.mp4"]
+    assert _frames(videos / names[0]) == 11  # 0.4 s at 25 frames/s, and the start
+
+
+def test_output_paths_are_refused_in_one_line(tmp_path, capsys):
+    taken = tmp_path / "file"
+    taken.write_text("")
+    base = ["--env", "teleop/Carry-DCM-v0", "--seeds", "1", "--no-progress", "--out", str(tmp_path / "o")]
+    for argv in ([*base, "--video", str(taken)], [*base[:-1], str(taken)],
+                 [*base, "--video", str(tmp_path / "v"), "--pilot", "human:keyboard"]):  # fmt: skip
+        assert eval_app.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("teleop-eval: ") and err.count("\n") == 1, err
+    assert not (tmp_path / "v").exists()
+    argv = ["--task", "Carry", "--sweep", "K_fb=0,1", "--video", str(tmp_path / "v"), "--no-progress"]
+    assert compare.main(argv) == 2
+    assert "--sweep" in capsys.readouterr().err
+
+
+def test_teleop_compare_writes_a_video_per_mapping(tmp_path, capsys):
+    videos = tmp_path / "videos"
+    args = ["--task", "Carry", "--mappings", "DCM,Manual", "--seeds", "1", "--first-seed", "0",
+            "--kwargs", '{"duration": 0.2}', "--out", str(tmp_path / "cmp"), "--video", str(videos),
+            "--no-progress"]  # fmt: skip
+    assert compare.main(args) == 0
+    assert sorted(p.name for p in videos.iterdir()) == [
+        "Carry-DCM_scripted-expert_seed0.mp4", "Carry-Manual_scripted-expert_seed0.mp4"]  # fmt: skip
+    assert "wrote 2 episode video(s)" in capsys.readouterr().out
