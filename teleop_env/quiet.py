@@ -14,6 +14,7 @@ from __future__ import annotations
 import logging
 import os
 import sys
+import warnings
 
 TORCHCODEC_LOGGER = "lerobot.utils.import_utils"
 TORCHCODEC_FALLBACK = "'torchcodec' is installed but cannot be loaded"
@@ -37,3 +38,6 @@ def quiet_encoders() -> None:
     os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")  # read when datasets is imported
     if "datasets" in sys.modules and os.environ["HF_DATASETS_DISABLE_PROGRESS_BARS"] == "1":
         sys.modules["datasets"].disable_progress_bars()
+    # LeRobot turns the bars back on after reading parquet files, which, with the variable set,
+    # datasets answers with this warning.
+    warnings.filterwarnings("ignore", "Cannot enable progress bars", UserWarning)

@@ -38,6 +38,8 @@ from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
 COMMAND = RobotCommand.dtype.names
 """The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
+VIDEO_SIZE = (96, 128)
+"""The cameras' frame size (height, width) unless told otherwise: small, as rendering is slow."""
 
 
 def _feature(names: tuple[str, ...] | list[str], dtype: str = "float32") -> dict[str, Any]:
@@ -56,7 +58,7 @@ class FrameSource(Protocol):
         ...
 
 
-def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
+def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = VIDEO_SIZE,
              extra: dict[str, dict[str, Any]] | None = None) -> dict:  # fmt: skip
     """The dataset's features for an environment, declared once from its field names, with the
     ``extra`` features of a frame source."""
@@ -75,6 +77,8 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
         "next.done": {"dtype": "bool", "shape": (1,), "names": None},
         "next.success": {"dtype": "bool", "shape": (1,), "names": None},
     }
+    if video:
+        check_video_size(video_size, u.model)
     for cam in video:
         if cam not in CAMERAS:
             raise ValueError(f"video camera must be one of {CAMERAS}, got {cam!r}")
@@ -88,6 +92,24 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
             raise ValueError(f"extra frame feature {name!r} clashes with a recorded feature")
         feats[name] = feature
     return feats
+
+
+def parse_video_size(text: str) -> tuple[int, int]:
+    """``"HxW"`` (e.g. ``"96x128"``) as (height, width) pixels."""
+    try:
+        h, w = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"video size must be HEIGHTxWIDTH in pixels, e.g. 96x128, got {text!r}") from None
+    return h, w
+
+
+def check_video_size(size: tuple[int, int], model: mujoco.MjModel) -> None:
+    """A frame size the recorder can render and encode: even sides (the encoder's yuv420p halves
+    them) within the model's offscreen buffer."""
+    h, w = size
+    top_h, top_w = model.vis.global_.offheight, model.vis.global_.offwidth
+    if not (2 <= h <= top_h and 2 <= w <= top_w and h % 2 == 0 and w % 2 == 0):
+        raise ValueError(f"video size must be even, from 2x2 to {top_h}x{top_w} pixels, got {h}x{w}")
 
 
 def task_text(env: gym.Env) -> str:
@@ -144,7 +166,7 @@ class EpisodeLogger(gym.Wrapper):
     width); ``pilot`` describes the pilot for the metadata (settable per episode);
     ``frame_source`` adds its :meth:`~FrameSource.frame_values` to every frame."""
 
-    def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
+    def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = VIDEO_SIZE,
                  pilot: dict[str, Any] | None = None,
                  frame_source: FrameSource | None = None) -> None:  # fmt: skip
         super().__init__(env)
@@ -303,7 +325,7 @@ class TeleopRecorder(EpisodeLogger):
         force: bool = False,
         only_success: bool = False,
         video: tuple[str, ...] = (),
-        video_size: tuple[int, int] = (96, 128),
+        video_size: tuple[int, int] = VIDEO_SIZE,
         pilot: dict[str, Any] | None = None,
         env_kwargs: dict[str, Any] | None = None,
         frame_source: FrameSource | None = None,

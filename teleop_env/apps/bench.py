@@ -7,7 +7,9 @@ environment passes through (each held for one pilot step, right after it), (b) t
 microseconds per physics step of both, their ratio, pilot steps per second, real-time factor (the
 scripted pilot's own time per step, the policy's and not the environment's, is reported apart).
 Then (c) vector-environment throughput with 1 and 2 worker processes, (d) the recording overhead,
-state only and with a 96x128 first-person video, (e) render frames per second. Timings on shared
+state only and with a first-person video (``--video-size``, 96x128 unless told): per step while
+recording, and per frame in all (rendering, then encoding and saving the episode), (e) render
+frames per second at 320x240. Timings on shared
 machines are noisy: each figure is the median of ``--repeats`` runs.
 """
 
@@ -115,23 +117,31 @@ def bench_vector(workers: int, steps: int) -> float:
     return rate
 
 
-def bench_recording(steps: int, repeats: int) -> dict:
+def bench_recording(steps: int, repeats: int, video_size: tuple[int, int]) -> dict:
+    """Per pilot step: the environment alone, and recorded (frames kept in memory, rendered if
+    video); then the save of the episode (encoding, parquet, commit) per frame. A recorded frame
+    costs ``recorded - plain + save``."""
     from teleop_env.recording import TeleopRecorder
 
     out = {}
-    for name, video in (("state_only", ()), ("fpv_96x128", ("fpv",))):
-        plain, recorded = [], []
+    h, w = video_size
+    for name, video in (("state_only", ()), (f"fpv_{h}x{w}", ("fpv",))):
+        plain, recorded, saved = [], [], []
         for _ in range(repeats):
             plain.append(_drive(_env("DCM"), steps)[0])
             tmp = Path(tempfile.mkdtemp())
-            rec = TeleopRecorder(_env("DCM"), tmp / "ds", video=video)
+            rec = TeleopRecorder(_env("DCM"), tmp / "ds", video=video, video_size=video_size)
             try:
                 recorded.append(_drive(rec, steps)[0])
+                t = time.perf_counter()
+                rec.end_episode("bench")  # saves and commits it
+                saved.append((time.perf_counter() - t) / steps)
             finally:
                 rec.close()
                 shutil.rmtree(tmp, ignore_errors=True)
-        p, r = statistics.median(plain), statistics.median(recorded)
-        out[name] = {"plain_ms": 1e3 * p, "recorded_ms": 1e3 * r, "overhead_pct": 100 * (r / p - 1)}
+        p, r, sv = statistics.median(plain), statistics.median(recorded), statistics.median(saved)
+        out[name] = {"plain_ms": 1e3 * p, "recorded_ms": 1e3 * r, "overhead_pct": 100 * (r / p - 1),
+                     "save_ms_per_frame": 1e3 * sv, "ms_per_frame": 1e3 * (r - p + sv)}  # fmt: skip
     return out
 
 
@@ -151,6 +161,10 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="teleop-bench", description=__doc__, allow_abbrev=False)
     p.add_argument("--steps", type=int, default=200, help="pilot steps per measurement")
     p.add_argument("--repeats", type=int, default=3, help="runs per figure (the median is kept)")
+    p.add_argument(
+        "--video-size", metavar="HxW", default="96x128",
+        help="frame size of the recorded video (default: %(default)s, teleop-record's)",
+    )  # fmt: skip
     p.add_argument("--out", default="bench.json", help="JSON report (default: %(default)s)")
     p.add_argument("--no-progress", action="store_true")
     return p
@@ -158,8 +172,17 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    if args.steps < 10 or args.repeats < 1:
-        print("teleop-bench: --steps must be >= 10 and --repeats >= 1", file=sys.stderr)
+    from teleop_env.recording import check_video_size, parse_video_size
+
+    try:
+        if args.steps < 10 or args.repeats < 1:
+            raise ValueError("--steps must be >= 10 and --repeats >= 1")
+        video_size = parse_video_size(args.video_size)
+        env = _env("DCM")
+        check_video_size(video_size, env.unwrapped.model)  # here, not after minutes of benchmarks
+        env.close()
+    except ValueError as err:
+        print(f"teleop-bench: {err}", file=sys.stderr)
         return 2
     from teleop_env.mappings import MAPPINGS
 
@@ -178,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
         elif job == "vector":
             report["vector_pilot_steps_per_s"] = {str(w): bench_vector(w, args.steps) for w in (1, 2)}
         elif job == "recording":
-            report["recording"] = bench_recording(args.steps, args.repeats)
+            report["recording"] = bench_recording(args.steps, args.repeats, video_size)
         else:
             report["render_fps_320x240"] = bench_render(20)
     for name, r in report["mappings"].items():
@@ -192,7 +215,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"vector env: {v['1']:.0f} pilot steps/s with 1 worker, {v['2']:.0f} with 2")
     for name, r in report["recording"].items():
         plain, recorded, pct = r["plain_ms"], r["recorded_ms"], r["overhead_pct"]
-        print(f"recording {name}: {plain:.2f} -> {recorded:.2f} ms per step ({pct:+.1f} %)")
+        print(
+            f"recording {name}: {plain:.2f} -> {recorded:.2f} ms per step ({pct:+.1f} %), saving "
+            f"{r['save_ms_per_frame']:.2f} ms per frame: {r['ms_per_frame']:.2f} ms per frame in all"
+        )
     print(f"render: {report['render_fps_320x240']:.1f} frames/s at 320x240")
     Path(args.out).write_text(json.dumps(report, indent=2))
     print(f"report: {args.out}")

@@ -8,7 +8,7 @@ import gymnasium as gym
 
 from agents.factory import make_pilot
 from teleop_env.evaluation import Episode, rollout
-from teleop_env.recording import EpisodeLogger, RecordedEpisode
+from teleop_env.recording import VIDEO_SIZE, EpisodeLogger, RecordedEpisode
 
 
 def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None = None,
@@ -32,7 +32,7 @@ def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None
 
 
 def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, video: tuple[str, ...] = (),
-                    video_size: tuple[int, int] = (96, 128)) -> RecordedEpisode:  # fmt: skip
+                    video_size: tuple[int, int] = VIDEO_SIZE) -> RecordedEpisode:  # fmt: skip
     """One episode of a pilot, as dataset frames: the job ``teleop-record`` runs in its workers."""
     import teleop_env  # noqa: F401
 

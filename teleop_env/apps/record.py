@@ -1,7 +1,8 @@
 """``teleop-record``: record pilot episodes of a teleop environment as a LeRobot dataset.
 
     teleop-record --env teleop/BoxLift-DCM-v0 --pilot scripted:expert --episodes 20 \\
-        --out datasets/NAME [--video fpv] [--seed 0] [--only-success] [--resume | --force]
+        --out datasets/NAME [--video fpv [--video-size 96x128]] [--seed 0] [--only-success] \\
+        [--resume | --force]
 
 Episode k is reset with seed SEED + k; a resumed recording continues after the last seed the
 dataset holds, so that no seed is recorded twice (with --only-success too). Every completed
@@ -9,6 +10,9 @@ episode is committed to disk as it ends: Ctrl-C, SIGTERM and SIGHUP stop the rec
 episode being written (workers included), and after SIGKILL or a power loss --resume brings the
 dataset back to its completed episodes. One recorder writes a dataset at a time (a lock beside it,
 .NAME.lock); --force replaces only a dataset this project recorded.
+
+Video costs what rendering without a GPU costs, whatever the size: about 60 ms a frame on 2 cores
+(a 30 s Carry episode, 1500 frames, about 90 s); teleop-bench measures it on your machine.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from pathlib import Path
 
 from agents.factory import is_human, parse_spec
 from teleop_env import parallel
+from teleop_env.recording import VIDEO_SIZE
 
 
 def record(args: argparse.Namespace) -> int:
@@ -27,7 +32,7 @@ def record(args: argparse.Namespace) -> int:
 
     import teleop_env
     from teleop_env.apps.jobs import collect_episode
-    from teleop_env.recording import TeleopRecorder, next_seed, stop_signals_interrupt
+    from teleop_env.recording import TeleopRecorder, next_seed, parse_video_size, stop_signals_interrupt
 
     if args.env not in teleop_env.ENV_IDS:
         raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
@@ -38,19 +43,22 @@ def record(args: argparse.Namespace) -> int:
     if out.exists() and not (args.resume or args.force):
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
     kwargs = json.loads(args.kwargs) if args.kwargs else {}
+    if args.video_size is not None and not args.video:
+        raise ValueError("--video-size sets the size of the --video cameras: give --video too")
+    video_size = parse_video_size(args.video_size) if args.video_size is not None else VIDEO_SIZE
     stop_signals_interrupt()
     if is_human(args.pilot):
-        return _record_person(args, out, kwargs)
+        return _record_person(args, out, kwargs, video_size)
     # Episodes run in the workers (or here); this process alone writes the dataset, in seed order.
     recorder = TeleopRecorder(
         gym.make(args.env, **kwargs), out, resume=args.resume, force=args.force,
-        only_success=args.only_success, video=tuple(args.video), env_kwargs=kwargs,
+        only_success=args.only_success, video=tuple(args.video), video_size=video_size, env_kwargs=kwargs,
     )  # fmt: skip
     for undone in recorder.recovered:
         print(f"teleop-record: recovering {out} to its last committed episode: {undone}", file=sys.stderr)
     first = next_seed(out, args.seed) if args.resume else args.seed
     video = tuple(args.video)
-    jobs = [(args.env, kwargs, args.pilot, first + k, video) for k in range(args.episodes)]
+    jobs = [(args.env, kwargs, args.pilot, first + k, video, video_size) for k in range(args.episodes)]
     saved = 0
     try:
         for episode in parallel.imap(collect_episode, jobs, workers=args.workers, ray=args.ray,
@@ -65,7 +73,7 @@ def record(args: argparse.Namespace) -> int:
     return 0
 
 
-def _record_person(args: argparse.Namespace, out: Path, kwargs: dict) -> int:
+def _record_person(args: argparse.Namespace, out: Path, kwargs: dict, video_size: tuple[int, int]) -> int:
     """A person (human:DEVICE) records in this process, with the live view if their device is live."""
     from teleop_env.apps.pilot import fly, report
     from teleop_env.recording import next_seed
@@ -73,7 +81,7 @@ def _record_person(args: argparse.Namespace, out: Path, kwargs: dict) -> int:
     if args.workers != 1 or args.ray is not None:
         print("teleop-record: a person flies in this process: --workers and --ray ignored", file=sys.stderr)
     options = {"resume": args.resume, "force": args.force, "only_success": args.only_success,
-               "video": tuple(args.video)}  # fmt: skip
+               "video": tuple(args.video), "video_size": video_size}  # fmt: skip
     first = next_seed(out, args.seed) if args.resume else args.seed
     seeds = [first + k for k in range(args.episodes)]
     try:
@@ -101,8 +109,14 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=1)
     p.add_argument("--out", required=True, help="dataset folder")
     p.add_argument(
-        "--video", action="append", default=[], choices=("fpv", "tracking"), help="record a camera"
-    )
+        "--video", action="append", default=[], choices=("fpv", "tracking"),
+        help="record a camera (repeat for both)",
+    )  # fmt: skip
+    p.add_argument(
+        "--video-size", metavar="HxW",
+        help="frame size of the --video cameras in pixels: even, at most the model's offscreen buffer, "
+        f"480x640 (default: {VIDEO_SIZE[0]}x{VIDEO_SIZE[1]})",
+    )  # fmt: skip
     p.add_argument(
         "--first-seed", "--seed", dest="seed", type=int, default=0, metavar="FIRST",
         help="first seed (default 0: datasets to learn from use development seeds, teleop_env/seeds.py)",

@@ -53,5 +53,18 @@ def test_bench_writes_its_report(tmp_path, capsys):
         assert r["real_time_factor"] > 0
     assert set(report["vector_pilot_steps_per_s"]) == {"1", "2"}
     assert set(report["recording"]) == {"state_only", "fpv_96x128"}
+    fpv = report["recording"]["fpv_96x128"]
+    in_all = fpv["recorded_ms"] - fpv["plain_ms"] + fpv["save_ms_per_frame"]
+    assert fpv["ms_per_frame"] == pytest.approx(in_all)
+    assert fpv["ms_per_frame"] > report["recording"]["state_only"]["ms_per_frame"]  # rendering costs
     assert report["render_fps_320x240"] > 0
     assert bench.main(["--steps", "1"]) == 2
+    assert bench.main(["--video-size", "95x128"]) == 2
+    assert "even" in capsys.readouterr().err
+
+
+def test_bench_measures_recording_at_the_size_asked(tmp_path):
+    from teleop_env.apps import bench
+
+    r = bench.bench_recording(steps=10, repeats=1, video_size=(48, 64))
+    assert set(r) == {"state_only", "fpv_48x64"} and r["fpv_48x64"]["ms_per_frame"] > 0

@@ -82,11 +82,12 @@ def _frames(path) -> int:
 def test_teleop_eval_writes_a_video_per_episode(tmp_path, capsys):
     videos = tmp_path / "made" / "videos"  # made, parents included
     args = ["--env", "teleop/Carry-Manual-v0", "--seeds", "2", "--first-seed", "0", "--no-progress",
-            "--kwargs", '{"duration": 0.4}', "--out", str(tmp_path / "eval"), "--video", str(videos)]  # fmt: skip
+            "--kwargs", '{"duration": 0.4}', "--out", str(tmp_path / "eval"),
+            "--video", str(videos)]  # fmt: skip
     assert eval_app.main(args) == 0
     assert f"wrote 2 episode video(s) to {videos}" in capsys.readouterr().out
     names = sorted(p.name for p in videos.iterdir())
-    assert names == ["Carry-Manual_scripted-expert_seed0.mp4", "Carry-Manual_scripted-expert_seed1.mp4"]
+    assert names == [f"Carry-Manual_scripted-expert_seed{s}.mp4" for s in (0, 1)]
     assert _frames(videos / names[0]) == 11  # 0.4 s at 25 frames/s, and the start
 
 
