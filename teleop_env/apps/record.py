@@ -11,8 +11,9 @@ episode being written (workers included), and after SIGKILL or a power loss --re
 dataset back to its completed episodes. One recorder writes a dataset at a time (a lock beside it,
 .NAME.lock); --force replaces only a dataset this project recorded.
 
-Video costs what rendering without a GPU costs, whatever the size: about 60 ms a frame on 2 cores
-(a 30 s Carry episode, 1500 frames, about 90 s); teleop-bench measures it on your machine.
+Video costs what rendering without a GPU costs, and small frames nearly as much as large ones:
+60-90 ms a frame at 96x128 on 2 cores (a 30 s Carry episode, 1500 frames, 1.5-2 minutes);
+teleop-bench --video-size HxW measures it on your machine.
 """
 
 from __future__ import annotations

@@ -85,7 +85,7 @@ class TeleopEnvConfig(EnvConfig):
     fps: int = round(HMIParams().pilot_rate)
     episode_length: int | None = None  # pilot steps; None: the registration's limit
     # lerobot-eval renders every step of up to 10 episodes for its videos; software rendering
-    # (MUJOCO_GL=egl without a GPU) costs a few ms per frame at this size.
+    # (MUJOCO_GL=egl without a GPU) costs 60-120 ms a frame, barely less at smaller sizes.
     render_mode: str | None = "rgb_array"
     width: int = 320
     height: int = 240
