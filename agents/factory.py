@@ -11,6 +11,11 @@ from typing import Any
 import gymnasium as gym
 
 PILOT_KINDS = ("scripted", "replay", "sb3", "bc", "human")
+SPECS = (
+    "scripted:PROFILE (expert, noisy, novice), replay:DATASET, sb3:PATH, bc:PATH, "
+    "human:gamepad[:MAP], human:keyboard, human:events:FILE"
+)
+"""Every pilot spec the tools accept, for their help."""
 
 
 def parse_spec(spec: str) -> tuple[str, str]:

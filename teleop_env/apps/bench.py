@@ -159,14 +159,14 @@ def bench_render(frames: int) -> float:
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="teleop-bench", description=__doc__, allow_abbrev=False)
-    p.add_argument("--steps", type=int, default=200, help="pilot steps per measurement")
-    p.add_argument("--repeats", type=int, default=3, help="runs per figure (the median is kept)")
+    p.add_argument("--steps", type=int, default=200, help="pilot steps per measurement (default: 200)")
+    p.add_argument("--repeats", type=int, default=3, help="runs per figure, the median kept (default: 3)")
     p.add_argument(
         "--video-size", metavar="HxW", default="96x128",
         help="frame size of the recorded video (default: %(default)s, teleop-record's)",
     )  # fmt: skip
     p.add_argument("--out", default="bench.json", help="JSON report (default: %(default)s)")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
 

@@ -24,6 +24,7 @@ import math
 import sys
 from pathlib import Path
 
+from agents.factory import SPECS
 from teleop_env import parallel, seeds
 from teleop_env.apps import outputs
 from teleop_env.seeds import describe
@@ -120,8 +121,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--task", default="Carry", help="task to compare the mappings on (default: %(default)s)")
     p.add_argument(
         "--pilots", default=None,
-        help="comma-separated pilots (default: scripted:expert); {task} and {mapping} in a spec become the "
-        "task's and the mapping's lower-case names (e.g. sb3:agents/zoo/ppo_{task}_{mapping})",
+        help=f"comma-separated pilots: {SPECS} (default: scripted:expert); {{task}} and {{mapping}} in a "
+        "spec become the task's and the mapping's lower-case names "
+        "(e.g. sb3:agents/zoo/ppo_{task}_{mapping})",
     )  # fmt: skip
     p.add_argument("--mappings", default=None, help="comma-separated mappings (default: all)")
     seeds.add_arguments(p, 5)
@@ -136,7 +138,7 @@ def parser() -> argparse.ArgumentParser:
         "--out", default="out/compare", help="folder for the table, CSV and plots (default: %(default)s)"
     )
     p.add_argument("--video", metavar="DIR", help="write every episode's video in this folder (no --sweep)")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parallel.add_arguments(p)
     return p
 

@@ -13,8 +13,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm import tqdm
 
+from teleop_env.apps.outputs import video_file
 from teleop_env.robot.sim import RobotSim
 from teleop_env.tasks.carry import HOLD_POSE
+
+PILOT_TASKS = ("Carry", "BoxLift")
+PILOT_SEEDS = 3
 
 
 @dataclass
@@ -130,12 +134,15 @@ def run_pilot_demo(tasks: list[str], seeds: int, progress: bool = True) -> list[
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="teleop-demo", description=__doc__, allow_abbrev=False)
     p.add_argument("--balance", action="store_true", help="run the robot-only balance demo")
-    p.add_argument("--tasks", default="Carry,BoxLift", help="comma-separated tasks (default: %(default)s)")
+    p.add_argument("--tasks", help=f"pilot demo: comma-separated tasks (default: {','.join(PILOT_TASKS)})")
     p.add_argument(
-        "--seeds", type=int, default=3,
-        help="episodes per task and mapping, on development seeds 0, 1, ... (default: 3)",
+        "--seeds", type=int,
+        help=f"pilot demo: episodes per task and mapping, seeds 0, 1, ... (default: {PILOT_SEEDS})",
     )  # fmt: skip
-    p.add_argument("--video", metavar="FILE.mp4", help="balance demo: write a tracking-camera video")
+    p.add_argument(
+        "--video", metavar="FILE.mp4",
+        help="balance demo (implies --balance): write its tracking-camera video (the folder is made)",
+    )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
@@ -144,17 +151,29 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         if args.balance or args.video:
-            run_demo(args.video, progress=not args.no_progress)
+            chosen = (("--tasks", args.tasks), ("--seeds", args.seeds))
+            pilot_options = [option for option, value in chosen if value is not None]
+            if pilot_options:  # they choose the pilot demo's episodes, which the balance demo has none of
+                given = "--balance" if args.balance else "--video"
+                raise ValueError(
+                    f"{' and '.join(pilot_options)} choose the pilot demo's episodes: not with {given}"
+                )
+            video = None if args.video is None else video_file(args.video)
+            run_demo(None if video is None else str(video), progress=not args.no_progress)
+            if video is not None:
+                print(f"teleop-demo: video written to {video}")
         else:
             from teleop_env.tasks import TASKS
 
-            tasks = [t for t in args.tasks.split(",") if t]
+            text = args.tasks if args.tasks is not None else ",".join(PILOT_TASKS)
+            tasks = [t for t in text.split(",") if t]
             unknown = [t for t in tasks if t not in TASKS]
             if unknown or not tasks:
-                raise ValueError(f"--tasks must name some of {sorted(TASKS)}, got {args.tasks!r}")
-            if args.seeds < 1:
-                raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
-            run_pilot_demo(tasks, args.seeds, progress=not args.no_progress)
+                raise ValueError(f"--tasks must name some of {sorted(TASKS)}, got {text!r}")
+            seeds = PILOT_SEEDS if args.seeds is None else args.seeds
+            if seeds < 1:
+                raise ValueError(f"--seeds must be at least 1, got {seeds}")
+            run_pilot_demo(tasks, seeds, progress=not args.no_progress)
     except ValueError as err:
         print(f"teleop-demo: {err}", file=sys.stderr)
         return 2

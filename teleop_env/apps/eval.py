@@ -18,7 +18,7 @@ import argparse
 import json
 import sys
 
-from agents.factory import is_human, parse_spec
+from agents.factory import SPECS, is_human, parse_spec
 from teleop_env import parallel, seeds
 from teleop_env.apps import outputs
 
@@ -32,14 +32,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--pilot",
         default="scripted:expert",
-        help="comma-separated pilots: scripted:PROFILE (expert, noisy, novice), replay:DATASET, sb3:PATH, "
-        "bc:PATH, human:gamepad[:MAP], human:keyboard, human:events:FILE (default: %(default)s)",
+        help=f"comma-separated pilots: {SPECS} (default: %(default)s)",
     )
     seeds.add_arguments(p, 10)
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--out", default="out/eval", help="folder for eval.csv and eval.json (default: out/eval)")
     p.add_argument("--video", metavar="DIR", help="write every episode's video in this folder (no person's)")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parallel.add_arguments(p)
     return p
 

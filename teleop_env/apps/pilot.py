@@ -30,6 +30,7 @@ from agents.devices import DeviceError
 from agents.devices.controls import MapError
 from agents.devices.events import EventsError, write_events
 from agents.factory import is_human, make_pilot, parse_spec
+from teleop_env.apps import outputs
 from teleop_env.apps.hud import Hud
 from teleop_env.apps.pacing import Pacer, RenderSchedule
 
@@ -441,7 +442,7 @@ def report(result: SessionResult, say: Callable[[str], None] = print) -> None:
     say(f"teleop-pilot: {len(r.episodes)} episode(s), {r.steps} steps; {speed}{view}")
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="teleop-pilot", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
         allow_abbrev=False,
@@ -452,8 +453,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--record", type=Path, help="record the episodes to this new LeRobot dataset folder")
     p.add_argument("--assist", help="a pilot that flies until you take over, e.g. scripted:expert")
-    p.add_argument("--seed", type=int, default=0, help="episode k is reset with seed SEED + k")
-    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--seed", type=int, default=0, help="episode k is reset with seed SEED + k (default 0)")
+    p.add_argument("--episodes", type=int, default=1, help="episodes to fly, one after another (default: 1)")
     p.add_argument("--kwargs", help="JSON of environment keyword arguments, e.g. '{\"K_fb\": 0.5}'")
     p.add_argument("--fast", action="store_true", help="events files only: do not keep real time")
     p.add_argument("--view-size", default="240x320", help="scene render size HxW, px (default 240x320)")
@@ -461,13 +462,17 @@ def main(argv: list[str] | None = None) -> int:
         "--view-quality",
         default="fast",
         choices=("fast", "full"),
-        help="fast: no shadows, reflections or multisampling (several times faster in software)",
+        help="fast (default): no shadows, reflections or multisampling, several times faster in software",
     )
-    p.add_argument("--screenshot", type=Path, help="save the window at the end (PNG)")
+    p.add_argument("--screenshot", type=Path, help="save the window at the end (PNG; the folder is made)")
     p.add_argument("--screenshot-at", type=float, help="save it at this time of the first episode instead, s")
     p.add_argument("--save-events", type=Path, help="write the device events to this file (--device events:)")
     p.add_argument("--hold", type=float, default=0.0, help="keep the window open this long at the end, s")
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     try:
         if not args.env:
             raise ValueError("--env is required, e.g. --env teleop/Carry-DCM-v0")
@@ -483,6 +488,12 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--view-size must lie within 16..2048 px, got {args.view_size!r}")
         if args.record is not None and args.record.exists():
             raise ValueError(f"{args.record} exists: record to a new folder")
+        if args.screenshot_at is not None and args.screenshot is None:
+            raise ValueError("--screenshot-at says when to take the --screenshot: give --screenshot too")
+        for option, path in (("--record", args.record), ("--screenshot", args.screenshot),
+                             ("--save-events", args.save_events)):  # fmt: skip
+            if path is not None:
+                outputs.folder(path.parent, option)
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
         seeds = [args.seed + k for k in range(args.episodes)]
         result = fly(

@@ -23,8 +23,9 @@ import json
 import sys
 from pathlib import Path
 
-from agents.factory import is_human, parse_spec
+from agents.factory import SPECS, is_human, parse_spec
 from teleop_env import parallel
+from teleop_env.apps import outputs
 from teleop_env.recording import VIDEO_SIZE
 
 
@@ -43,6 +44,7 @@ def record(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not (args.resume or args.force):
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
+    outputs.folder(out.parent, "--out")  # the dataset's lock file lives there
     kwargs = json.loads(args.kwargs) if args.kwargs else {}
     if args.video_size is not None and not args.video:
         raise ValueError("--video-size sets the size of the --video cameras: give --video too")
@@ -80,7 +82,7 @@ def _record_person(args: argparse.Namespace, out: Path, kwargs: dict, video_size
     from teleop_env.recording import next_seed
 
     if args.workers != 1 or args.ray is not None:
-        print("teleop-record: a person flies in this process: --workers and --ray ignored", file=sys.stderr)
+        raise ValueError("a person flies in this process, one episode after another: no --workers or --ray")
     options = {"resume": args.resume, "force": args.force, "only_success": args.only_success,
                "video": tuple(args.video), "video_size": video_size}  # fmt: skip
     first = next_seed(out, args.seed) if args.resume else args.seed
@@ -104,11 +106,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--pilot",
         default="scripted:expert",
-        help="scripted:expert|scripted:noisy|scripted:novice|replay:DATASET|sb3:PATH|bc:PATH|"
-        "human:gamepad|human:keyboard|human:events:FILE",
+        help=f"{SPECS} (default: %(default)s)",
     )
-    p.add_argument("--episodes", type=int, default=1)
-    p.add_argument("--out", required=True, help="dataset folder")
+    p.add_argument("--episodes", type=int, default=1, help="episodes to record (default: 1; 0 with --resume)")
+    p.add_argument("--out", required=True, help="dataset folder (made; its parents too)")
     p.add_argument(
         "--video", action="append", default=[], choices=("fpv", "tracking"),
         help="record a camera (repeat for both)",
@@ -123,11 +124,11 @@ def parser() -> argparse.ArgumentParser:
         help="first seed (default 0: datasets to learn from use development seeds, teleop_env/seeds.py)",
     )  # fmt: skip
     p.add_argument("--only-success", action="store_true", help="keep successful episodes only")
-    p.add_argument("--kwargs", help="JSON of environment keyword arguments")
+    p.add_argument("--kwargs", help="JSON of environment keyword arguments, e.g. '{\"duration\": 10}'")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--resume", action="store_true", help="append to an existing dataset")
     group.add_argument("--force", action="store_true", help="replace an existing dataset")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parallel.add_arguments(p)
     return p
 
