@@ -228,6 +228,20 @@ class TeleopEnv(gym.Env):
         """The haptic force on the pilot now, N (> 0 pushes them forward)."""
         return self._F
 
+    def hold_action(self, **physical: float) -> np.ndarray:
+        """The normalised action that repeats the last command (after a reset: the start pose,
+        the centre of pressure at the ankle, triggers released), with the fields named in
+        ``physical`` set to those values in the action's own units (``p_H=0.02``: 2 cm ahead). A
+        zero action is no such thing: it is the middle of every range."""
+        unknown = sorted(set(physical) - set(self.action_names))
+        if unknown:
+            raise ValueError(f"unknown action fields {unknown}; the fields are {self.action_names}")
+        h = self._hmi
+        now = {"p_H": h.p_H, "h_H": h.h_H_target, "phi_1": h.phi_1, "phi_2": h.phi_2, "grip": h.grip,
+               "trigger_right": float(h.trigger_right), "trigger_left": float(h.trigger_left)}  # fmt: skip
+        phys = np.array([physical.get(k, now[k]) for k in self.action_names], dtype=np.float64)
+        return (2.0 * (phys - self._a_low) / self._a_span - 1.0).astype(np.float32)
+
     def environment_state(self) -> np.ndarray:
         """Where the object and its target are (``spaces.ENVIRONMENT_STATE_FIELDS``), float32."""
         d, obj = self.sim.data, self.task.obj_id
@@ -414,6 +428,19 @@ def _groups() -> str:
     return textwrap.fill(text, 100, initial_indent=" " * 8, subsequent_indent=" " * 8)
 
 
+def _weight() -> float:
+    """The default pilot's weight m_H g, N."""
+    return PilotParams().m_H * G
+
+
+def _reset_options() -> str:
+    lines = []
+    for name, task in TASKS.items():
+        lines.append(f"        {name}:" + ("" if task.reset_options else " none"))
+        lines += [f"            {k:<14} {v}" for k, v in task.reset_options.items()]
+    return "\n".join(lines)
+
+
 def _weights() -> str:
     from teleop_env.params import EpisodeParams
 
@@ -457,8 +484,21 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
     Starting state
         Drawn by the task from the seed: the start position, the object's pose within a few cm,
         the target, and (``payload_mass=(low, high)``) the payload mass. The pilot starts
-        synchronised with the robot. A zero action is not neutral: the pilot's body is an
-        inverted pendulum, and a pilot must move its centre of pressure to stand.
+        synchronised with the robot. A zero action is not neutral: it is the middle of every
+        range (arms half raised, the grip half closed, the centre of pressure 5 cm ahead), and the
+        pilot's body is an inverted pendulum, so a pilot must move its centre of pressure to stand.
+
+    Reset options (``env.reset(seed=..., options={{...}})``; any other name raises ``ValueError``)
+{_reset_options()}
+
+    A pilot that stands: the start pose held (``hold_action``), the centre of pressure moved
+    under the lean it feels, and ahead against the push of the haptic force over the pilot's
+    weight, {_weight():.1f} N (a postural reflex; in Manual the payload's push still carries
+    pilot and robot away)
+        obs, info = env.reset(seed=0)
+        while not (info["fell"] or info["dropped"] or info["time"] >= 10.0):
+            p_H = 1.5 * info["theta_H"] + 0.5 * info["theta_H_dot"] + info["F_hmi"] / {_weight():.1f}
+            obs, reward, terminated, truncated, info = env.step(env.unwrapped.hold_action(p_H=p_H))
 
     Episode end
         Terminated on success, fall or drop; truncated after ``duration`` seconds (the task's:

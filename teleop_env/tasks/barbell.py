@@ -21,7 +21,7 @@ class BarbellLift(Task):
     start_gap = (0.40, 0.60)  # m, drawn distance from the axle to the bar
 
     def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
-        self.check_options(options, ())
+        self.check_options(options)  # none
         s = self.sim.scene
         x_bar = self.barbell_x + float(rng.uniform(-0.02, 0.02))
         self.bar_start = (x_bar, float(rng.uniform(-0.01, 0.01)), s.low_surface_height + s.plate_radius)

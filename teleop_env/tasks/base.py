@@ -29,6 +29,8 @@ class Task:
     duration = 30.0  # s, episode length (TeleopEnv truncates after it)
     layout: ClassVar[dict[str, float]] = {}  # keyword arguments of scene_xml
     success_hold = 1.0  # s the success condition must hold
+    reset_options: ClassVar[dict[str, str]] = {}
+    """The options ``reset`` takes, name -> meaning (``TeleopEnv``'s docstring lists them)."""
 
     def __init__(self) -> None:
         self.sim: RobotSim | None = None
@@ -66,8 +68,11 @@ class Task:
         return self.distance()
 
     # --- helpers ---------------------------------------------------------------------------
-    @staticmethod
-    def check_options(options: dict | None, allowed: tuple[str, ...]) -> dict:
+    @classmethod
+    def check_options(cls, options: dict | None, allowed: tuple[str, ...] | None = None) -> dict:
+        """``options`` as a dict; ``ValueError`` for a name not ``allowed`` (default: the task's
+        ``reset_options``)."""
+        allowed = tuple(cls.reset_options) if allowed is None else allowed
         options = dict(options or {})
         unknown = sorted(set(options) - set(allowed))
         if unknown:

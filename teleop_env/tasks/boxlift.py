@@ -29,9 +29,13 @@ class BoxLift(Task):
     place_tolerance = (0.04, 0.015)  # m, box centre from the target, along x and z
     back_off = 0.3  # m, hands at least this far from the released box's centre
 
+    reset_options: ClassVar[dict[str, str]] = {
+        "up": "True: from the low stand to the high one, False: high to low (default: drawn)"
+    }
+
     def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
-        """Options: ``up`` (True: low to high, False: high to low)."""
-        options = self.check_options(options, ("up",))
+        """Options: :attr:`reset_options`."""
+        options = self.check_options(options)
         s = self.sim.scene
         if not isinstance(options.get("up", False), bool):
             raise ValueError(f"reset option up must be True or False, got {options['up']!r}")

@@ -30,12 +30,17 @@ class Carry(Task):
     target_distance = (1.0, 2.0)  # m ahead, drawn
     tolerance = (0.10, 0.02, 0.10)  # m, m, m/s: position, height, speed at the goal
 
+    reset_options: ClassVar[dict[str, str]] = {
+        "arm_pose": "(phi_1, phi_2), rad: the arms' start pose (default: the hold pose +/- 0.05)",
+        "hold_in_place": "True: the target is the start (holding experiments)",
+        "start_height": f"m: the robot's start height (default {start_height})",
+        "hold_for": f"s the goal must hold to succeed (default {success_hold:g}; beyond the episode: never)",
+    }
+
     def reset(self, rng: np.random.Generator, options: dict | None = None) -> Start:
-        """Options: ``arm_pose`` (phi_1, phi_2) in rad, ``hold_in_place`` (the target is the start,
-        for holding experiments), ``start_height`` in m, ``hold_for`` (s the goal must be held;
-        longer than the episode: never succeeded). Values are checked (within the joint and
-        height ranges, finite)."""
-        options = self.check_options(options, ("arm_pose", "hold_in_place", "start_height", "hold_for"))
+        """Options: :attr:`reset_options`. Values are checked (within the joint and height
+        ranges, finite)."""
+        options = self.check_options(options)
         robot = self.sim.robot
         self.success_hold = self.option_numbers(
             options, "hold_for", type(self).success_hold, ((0.0, math.inf),)
