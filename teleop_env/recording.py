@@ -31,7 +31,7 @@ import numpy as np
 
 from teleop_env import durability
 from teleop_env.durability import SIDECAR
-from teleop_env.rendering import CAMERAS
+from teleop_env.rendering import CAMERAS, QUALITIES, make_renderer
 from teleop_env.robot.controller import JOINTS, RobotCommand
 from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 
@@ -163,11 +163,13 @@ class EpisodeLogger(gym.Wrapper):
     passes it as a :class:`RecordedEpisode` to :meth:`on_episode` (and keeps it in ``last``).
 
     ``video`` names cameras to render (``"fpv"``, ``"tracking"``) at ``video_size`` (height,
-    width); ``pilot`` describes the pilot for the metadata (settable per episode);
+    width) and ``video_quality`` (``"full"``, or ``"fast"``: no shadows, reflections or
+    multisampling, several times cheaper without a GPU); ``pilot`` describes the pilot for the
+    metadata (settable per episode);
     ``frame_source`` adds its :meth:`~FrameSource.frame_values` to every frame."""
 
     def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = VIDEO_SIZE,
-                 pilot: dict[str, Any] | None = None,
+                 video_quality: str = "full", pilot: dict[str, Any] | None = None,
                  frame_source: FrameSource | None = None) -> None:  # fmt: skip
         super().__init__(env)
         u = env.unwrapped
@@ -178,6 +180,9 @@ class EpisodeLogger(gym.Wrapper):
         extra = frame_source.frame_features() if frame_source is not None else None
         self._features = features(env, self.video, video_size, extra)
         self._video_size = video_size
+        if video_quality not in QUALITIES:
+            raise ValueError(f"video quality must be one of {QUALITIES}, got {video_quality!r}")
+        self._video_quality = video_quality
         self._renderers: dict[str, mujoco.Renderer] = {}  # made at the first frame: a recorder that
         # only writes episodes collected elsewhere never renders
         self._state = np.empty(mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
@@ -255,7 +260,7 @@ class EpisodeLogger(gym.Wrapper):
             frame.update(self.frame_source.frame_values())
         for cam in self.video:
             if cam not in self._renderers:
-                self._renderers[cam] = mujoco.Renderer(m, *self._video_size)
+                self._renderers[cam] = make_renderer(m, self._video_size, self._video_quality)
             renderer = self._renderers[cam]
             renderer.update_scene(d, camera=cam)
             frame[f"observation.images.{cam}"] = renderer.render()
@@ -309,8 +314,8 @@ class TeleopRecorder(EpisodeLogger):
     if a recorder died while writing it); ``force=True`` replaces it, if it is a dataset this
     project recorded; else ``root`` must not exist. ``only_success`` drops episodes that did not
     succeed. A seed already recorded in the dataset is refused. ``video``, ``video_size``,
-    ``pilot`` and ``frame_source`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the
-    per-episode metadata.
+    ``video_quality``, ``pilot`` and ``frame_source`` as for :class:`EpisodeLogger`;
+    ``env_kwargs`` go to the per-episode metadata.
     :meth:`write` also saves episodes collected elsewhere (in workers, by
     ``teleop_env.apps.jobs.collect_episode``).
     """
@@ -326,11 +331,13 @@ class TeleopRecorder(EpisodeLogger):
         only_success: bool = False,
         video: tuple[str, ...] = (),
         video_size: tuple[int, int] = VIDEO_SIZE,
+        video_quality: str = "full",
         pilot: dict[str, Any] | None = None,
         env_kwargs: dict[str, Any] | None = None,
         frame_source: FrameSource | None = None,
     ) -> None:
-        super().__init__(env, video=video, video_size=video_size, pilot=pilot, frame_source=frame_source)
+        super().__init__(env, video=video, video_size=video_size, video_quality=video_quality, pilot=pilot,
+                         frame_source=frame_source)  # fmt: skip
         u = env.unwrapped
         self.root = Path(root)
         self.repo_id = repo_id or f"local/{self.root.name}"

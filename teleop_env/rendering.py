@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import os
 
 import mujoco
@@ -11,6 +12,34 @@ from teleop_env.robot.sim import RobotSim
 
 CAMERAS = ("tracking", "fpv")
 RENDER_MODES = ("human", "rgb_array")
+QUALITIES = ("fast", "full")
+FAST_OFF = ("mjRND_SHADOW", "mjRND_REFLECTION")  # with multisampling: 4-9x the time of a frame in software
+
+
+def render_model(model: mujoco.MjModel, quality: str) -> mujoco.MjModel:
+    """A copy of the model to render from: ``fast`` leaves out multisampling (and the renderer
+    shadows and reflections, :func:`configure_renderer`); the simulation's model is not touched."""
+    if quality not in QUALITIES:
+        raise ValueError(f"render quality must be one of {QUALITIES}, got {quality!r}")
+    m = copy.deepcopy(model)
+    if quality == "fast":
+        m.vis.quality.offsamples = 0
+    return m
+
+
+def configure_renderer(renderer: mujoco.Renderer, quality: str) -> mujoco.Renderer:
+    """``renderer`` set for ``quality``: ``fast`` draws no shadows or reflections."""
+    if quality == "fast":
+        for flag in FAST_OFF:
+            renderer.scene.flags[getattr(mujoco.mjtRndFlag, flag)] = 0
+    return renderer
+
+
+def make_renderer(model: mujoco.MjModel, size: tuple[int, int], quality: str = "full") -> mujoco.Renderer:
+    """An offscreen renderer of ``model`` at ``size`` (height, width) and ``quality``."""
+    if quality == "full":  # the model as it is: no copy
+        return mujoco.Renderer(model, *size)
+    return configure_renderer(mujoco.Renderer(render_model(model, quality), *size), quality)
 
 
 class SceneView:

@@ -4,6 +4,7 @@ videos keep their frame rate and carry the force and lean gauges."""
 from __future__ import annotations
 
 import av
+import numpy as np
 import pytest
 
 from teleop_env.video import VideoWriter
@@ -33,7 +34,6 @@ def test_odd_sizes_are_refused(sim, tmp_path):
 
 def test_episode_video_writes_the_episode_at_its_frame_rate(tmp_path):
     import gymnasium as gym
-    import numpy as np
 
     import teleop_env  # noqa: F401
     from teleop_env.video import EpisodeVideo
@@ -66,8 +66,6 @@ def test_episode_video_writes_the_episode_at_its_frame_rate(tmp_path):
 def test_frame_gauges_draw_the_force_and_lean_to_their_side():
     import math
 
-    import numpy as np
-
     from teleop_env.apps.hud import FORCE, LEAN, FrameGauges
 
     gauges = FrameGauges(F_max=250.0, lean_limit=math.radians(20))
@@ -83,3 +81,25 @@ def test_frame_gauges_draw_the_force_and_lean_to_their_side():
     assert f_push.min() > f_pull.max() - 1 and l_pull.min() > l_push.max() - 1  # opposite sides
     assert np.ptp(f_pull) == pytest.approx(2 * np.ptp(f_push), abs=2)  # length ~ |F| / F_max
     assert blank.max() == 0 and push[-1].max() == 0  # a copy, drawn at the top only
+
+
+def test_fast_quality_leaves_out_shadows_and_reflections(sim):
+    import mujoco
+
+    from teleop_env.rendering import make_renderer
+
+    sim.reset()
+    images = {}
+    for quality in ("full", "fast"):
+        renderer = make_renderer(sim.model, (48, 64), quality)
+        renderer.update_scene(sim.data, camera="tracking")
+        images[quality] = renderer.render().astype(int)
+        flags = renderer.scene.flags
+        off = quality == "fast"
+        assert flags[mujoco.mjtRndFlag.mjRND_SHADOW] == (not off)
+        assert flags[mujoco.mjtRndFlag.mjRND_REFLECTION] == (not off)
+        renderer.close()
+    assert sim.model.vis.quality.offsamples > 0  # the simulation's model is left as it was
+    assert np.abs(images["full"] - images["fast"]).mean() > 1.0  # a different picture of the same scene
+    with pytest.raises(ValueError, match="quality"):
+        make_renderer(sim.model, (48, 64), "ultra")

@@ -7,9 +7,9 @@ environment passes through (each held for one pilot step, right after it), (b) t
 microseconds per physics step of both, their ratio, pilot steps per second, real-time factor (the
 scripted pilot's own time per step, the policy's and not the environment's, is reported apart).
 Then (c) vector-environment throughput with 1 and 2 worker processes, (d) the recording overhead,
-state only and with a first-person video (``--video-size``, 96x128 unless told): per step while
-recording, and per frame in all (rendering, then encoding and saving the episode), (e) render
-frames per second at 320x240. Timings on shared
+state only and with a first-person video (``--video-size``, 96x128 unless told; full quality and
+``fast``): per step while recording, and per frame in all (rendering, then encoding and saving the
+episode), (e) render frames per second at 320x240. Timings on shared
 machines are noisy: each figure is the median of ``--repeats`` runs.
 """
 
@@ -125,12 +125,15 @@ def bench_recording(steps: int, repeats: int, video_size: tuple[int, int]) -> di
 
     out = {}
     h, w = video_size
-    for name, video in (("state_only", ()), (f"fpv_{h}x{w}", ("fpv",))):
+    runs = (("state_only", (), "full"), (f"fpv_{h}x{w}", ("fpv",), "full"),
+            (f"fpv_{h}x{w}_fast", ("fpv",), "fast"))  # fmt: skip
+    for name, video, quality in runs:
         plain, recorded, saved = [], [], []
         for _ in range(repeats):
             plain.append(_drive(_env("DCM"), steps)[0])
             tmp = Path(tempfile.mkdtemp())
-            rec = TeleopRecorder(_env("DCM"), tmp / "ds", video=video, video_size=video_size)
+            rec = TeleopRecorder(_env("DCM"), tmp / "ds", video=video, video_size=video_size,
+                                 video_quality=quality)  # fmt: skip
             try:
                 recorded.append(_drive(rec, steps)[0])
                 t = time.perf_counter()

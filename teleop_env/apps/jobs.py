@@ -32,11 +32,13 @@ def run_episode(env_id: str, pilot_spec: str, seed: int, env_kwargs: dict | None
 
 
 def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, video: tuple[str, ...] = (),
-                    video_size: tuple[int, int] = VIDEO_SIZE) -> RecordedEpisode:  # fmt: skip
+                    video_size: tuple[int, int] = VIDEO_SIZE,
+                    video_quality: str = "full") -> RecordedEpisode:  # fmt: skip
     """One episode of a pilot, as dataset frames: the job ``teleop-record`` runs in its workers."""
     import teleop_env  # noqa: F401
 
-    logger = EpisodeLogger(gym.make(env_id, **env_kwargs), video=video, video_size=video_size)
+    env = gym.make(env_id, **env_kwargs)
+    logger = EpisodeLogger(env, video=video, video_size=video_size, video_quality=video_quality)
     try:
         pilot, logger.pilot_info = make_pilot(pilot_spec, logger, seed)
         obs, _ = logger.reset(seed=seed)

@@ -1,8 +1,8 @@
 """``teleop-record``: record pilot episodes of a teleop environment as a LeRobot dataset.
 
     teleop-record --env teleop/BoxLift-DCM-v0 --pilot scripted:expert --episodes 20 \\
-        --out datasets/NAME [--video fpv [--video-size 96x128]] [--seed 0] [--only-success] \\
-        [--resume | --force]
+        --out datasets/NAME [--video fpv [--video-size 96x128] [--video-quality fast]] [--seed 0] \\
+        [--only-success] [--resume | --force]
 
 Episode k is reset with seed SEED + k; a resumed recording continues after the last seed the
 dataset holds, so that no seed is recorded twice (with --only-success too). Every completed
@@ -12,8 +12,9 @@ dataset back to its completed episodes. One recorder writes a dataset at a time 
 .NAME.lock); --force replaces only a dataset this project recorded.
 
 Video costs what rendering without a GPU costs, and small frames nearly as much as large ones:
-60-90 ms a frame at 96x128 on 2 cores (a 30 s Carry episode, 1500 frames, 1.5-2 minutes);
-teleop-bench --video-size HxW measures it on your machine.
+60-90 ms a frame at 96x128 on 2 cores (a 30 s Carry episode, 1500 frames, 1.5-2 minutes),
+a fifth of that with --video-quality fast; teleop-bench --video-size HxW measures it on your
+machine.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from agents.factory import SPECS, is_human, parse_spec
 from teleop_env import parallel
 from teleop_env.apps import outputs
 from teleop_env.recording import VIDEO_SIZE
+from teleop_env.rendering import QUALITIES
 
 
 def record(args: argparse.Namespace) -> int:
@@ -46,8 +48,10 @@ def record(args: argparse.Namespace) -> int:
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
     outputs.folder(out.parent, "--out")  # the dataset's lock file lives there
     kwargs = json.loads(args.kwargs) if args.kwargs else {}
-    if args.video_size is not None and not args.video:
-        raise ValueError("--video-size sets the size of the --video cameras: give --video too")
+    for option, value in (("--video-size", args.video_size), ("--video-quality", args.video_quality)):
+        if value is not None and not args.video:
+            raise ValueError(f"{option} is for the --video cameras: give --video too")
+    args.video_quality = args.video_quality or "full"
     video_size = parse_video_size(args.video_size) if args.video_size is not None else VIDEO_SIZE
     stop_signals_interrupt()
     if is_human(args.pilot):
@@ -55,13 +59,15 @@ def record(args: argparse.Namespace) -> int:
     # Episodes run in the workers (or here); this process alone writes the dataset, in seed order.
     recorder = TeleopRecorder(
         gym.make(args.env, **kwargs), out, resume=args.resume, force=args.force,
-        only_success=args.only_success, video=tuple(args.video), video_size=video_size, env_kwargs=kwargs,
+        only_success=args.only_success, video=tuple(args.video), video_size=video_size,
+        video_quality=args.video_quality, env_kwargs=kwargs,
     )  # fmt: skip
     for undone in recorder.recovered:
         print(f"teleop-record: recovering {out} to its last committed episode: {undone}", file=sys.stderr)
     first = next_seed(out, args.seed) if args.resume else args.seed
     video = tuple(args.video)
-    jobs = [(args.env, kwargs, args.pilot, first + k, video, video_size) for k in range(args.episodes)]
+    jobs = [(args.env, kwargs, args.pilot, first + k, video, video_size, args.video_quality)
+            for k in range(args.episodes)]  # fmt: skip
     saved = 0
     try:
         for episode in parallel.imap(collect_episode, jobs, workers=args.workers, ray=args.ray,
@@ -84,7 +90,8 @@ def _record_person(args: argparse.Namespace, out: Path, kwargs: dict, video_size
     if args.workers != 1 or args.ray is not None:
         raise ValueError("a person flies in this process, one episode after another: no --workers or --ray")
     options = {"resume": args.resume, "force": args.force, "only_success": args.only_success,
-               "video": tuple(args.video), "video_size": video_size}  # fmt: skip
+               "video": tuple(args.video), "video_size": video_size,
+               "video_quality": args.video_quality}  # fmt: skip
     first = next_seed(out, args.seed) if args.resume else args.seed
     seeds = [first + k for k in range(args.episodes)]
     try:
@@ -118,6 +125,10 @@ def parser() -> argparse.ArgumentParser:
         "--video-size", metavar="HxW",
         help="frame size of the --video cameras in pixels: even, at most the model's offscreen buffer, "
         f"480x640 (default: {VIDEO_SIZE[0]}x{VIDEO_SIZE[1]})",
+    )  # fmt: skip
+    p.add_argument(
+        "--video-quality", choices=QUALITIES,
+        help="full (default), or fast: no shadows, reflections or multisampling, ~5x cheaper without a GPU",
     )  # fmt: skip
     p.add_argument(
         "--first-seed", "--seed", dest="seed", type=int, default=0, metavar="FIRST",

@@ -11,7 +11,6 @@ between.
 
 from __future__ import annotations
 
-import copy
 import os
 import threading
 import time
@@ -24,6 +23,7 @@ import numpy as np
 
 from agents.devices.pygame_io import HEADLESS_DRIVERS, import_pygame, no_display_reason
 from teleop_env.apps.hud import Hud, HudPainter
+from teleop_env.rendering import configure_renderer, render_model
 
 HUD_WIDTH = 330  # px
 OVERLAY_STRIP = 34  # px: the overlays' text at the top and the bottom of the scene
@@ -31,28 +31,6 @@ OVERLAY_STRIP = 34  # px: the overlays' text at the top and the bottom of the sc
 
 class ViewError(RuntimeError):
     """The live view cannot open (no display, no window): one line for the person."""
-
-
-QUALITIES = ("fast", "full")
-FAST_OFF = ("mjRND_SHADOW", "mjRND_REFLECTION")  # with multisampling: 4-9x the time of a frame in software
-
-
-def view_model(model: mujoco.MjModel, quality: str) -> mujoco.MjModel:
-    """A copy of the model to render from: ``fast`` leaves out multisampling (and the renderer
-    shadows and reflections, :func:`_configure`); the simulation's model is not touched."""
-    if quality not in QUALITIES:
-        raise ValueError(f"view quality must be one of {QUALITIES}, got {quality!r}")
-    m = copy.deepcopy(model)
-    if quality == "fast":
-        m.vis.quality.offsamples = 0
-    return m
-
-
-def _configure(renderer: mujoco.Renderer, quality: str) -> mujoco.Renderer:
-    if quality == "fast":
-        for flag in FAST_OFF:
-            renderer.scene.flags[getattr(mujoco.mjtRndFlag, flag)] = 0
-    return renderer
 
 
 def offscreen_gl() -> bool:
@@ -69,7 +47,7 @@ class InlineScene:
     threaded = False
 
     def __init__(self, model: mujoco.MjModel, size: tuple[int, int], camera: str, quality: str) -> None:
-        self.renderer, self.camera = _configure(mujoco.Renderer(model, *size), quality), camera
+        self.renderer, self.camera = configure_renderer(mujoco.Renderer(model, *size), quality), camera
         self.ms = float("nan")
         self._image: np.ndarray | None = None
 
@@ -140,7 +118,7 @@ class ThreadedScene:
 
     def _run(self) -> None:
         try:
-            renderer = _configure(mujoco.Renderer(self.model, *self.size), self.quality)
+            renderer = configure_renderer(mujoco.Renderer(self.model, *self.size), self.quality)
             data = mujoco.MjData(self.model)
         except Exception as err:  # reported to the main thread as one line
             self.error = err
@@ -171,7 +149,8 @@ class ThreadedScene:
 
 class LiveView:
     """A window of ``scene_size`` (width, height) px of the scene, rendered at ``render_size``
-    (height, width) and ``quality`` (:data:`QUALITIES`) and scaled, beside the HUD panel."""
+    (height, width) and ``quality`` (:data:`teleop_env.rendering.QUALITIES`) and scaled, beside
+    the HUD panel."""
 
     def __init__(
         self,
@@ -183,7 +162,7 @@ class LiveView:
         quality: str = "fast",
         caption: str = "teleop-pilot",
     ) -> None:
-        model = view_model(model, quality)
+        model = render_model(model, quality)
         reason = no_display_reason()
         if reason is not None:
             raise ViewError(f"the live view needs a window, and there is {reason}")

@@ -52,7 +52,7 @@ def test_bench_writes_its_report(tmp_path, capsys):
         assert r["ratio"] == pytest.approx(r["env_us_per_physics_step"] / r["raw_mj_step_us"])
         assert r["real_time_factor"] > 0
     assert set(report["vector_pilot_steps_per_s"]) == {"1", "2"}
-    assert set(report["recording"]) == {"state_only", "fpv_96x128"}
+    assert set(report["recording"]) == {"state_only", "fpv_96x128", "fpv_96x128_fast"}
     fpv = report["recording"]["fpv_96x128"]
     in_all = fpv["recorded_ms"] - fpv["plain_ms"] + fpv["save_ms_per_frame"]
     assert fpv["ms_per_frame"] == pytest.approx(in_all)
@@ -67,4 +67,4 @@ def test_bench_measures_recording_at_the_size_asked(tmp_path):
     from teleop_env.apps import bench
 
     r = bench.bench_recording(steps=10, repeats=1, video_size=(48, 64))
-    assert set(r) == {"state_only", "fpv_48x64"} and r["fpv_48x64"]["ms_per_frame"] > 0
+    assert set(r) == {"state_only", "fpv_48x64", "fpv_48x64_fast"} and r["fpv_48x64"]["ms_per_frame"] > 0

@@ -13,7 +13,7 @@ def test_video_is_recorded_at_the_size_asked_without_chatter(tmp_path, capfd):
 
     out = tmp_path / "ds"
     args = ["--env", "teleop/Carry-DCM-v0", "--out", str(out), "--video", "fpv", "--video-size", "48x64",
-            "--kwargs", '{"duration": 0.2}', "--no-progress"]  # fmt: skip
+            "--video-quality", "fast", "--kwargs", '{"duration": 0.2}', "--no-progress"]  # fmt: skip
     assert record.main(args) == 0
     printed = capfd.readouterr()  # what the process printed, C libraries included
     ds = open_dataset(out)
@@ -28,6 +28,7 @@ def test_video_is_recorded_at_the_size_asked_without_chatter(tmp_path, capfd):
     ("options", "message"),
     [
         (["--video-size", "48x64"], "give --video too"),
+        (["--video-quality", "fast"], "give --video too"),
         (["--video", "fpv", "--video-size", "47x64"], "even"),
         (["--video", "fpv", "--video-size", "960x1280"], "480x640"),
         (["--video", "fpv", "--video-size", "big"], "HEIGHTxWIDTH"),
