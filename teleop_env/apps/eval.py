@@ -9,7 +9,7 @@ benchmark seeds (``teleop_env/seeds.py``) unless ``--first-seed`` says otherwise
 
 ``--video DIR`` writes each episode's tracking-camera video, with the haptic force on the pilot
 and their lean drawn on it, to ``DIR/<Task>-<Mapping>_<pilot>_seed<N>.mp4`` (made by the process
-that runs the episode; rendering without a GPU costs about 60 ms a frame at 25 frames/s).
+that runs the episode; rendering without a GPU costs 60-120 ms a frame, at 25 frames/s).
 """
 
 from __future__ import annotations
