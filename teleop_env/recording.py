@@ -31,13 +31,15 @@ import numpy as np
 
 from teleop_env import durability
 from teleop_env.durability import SIDECAR
-from teleop_env.rendering import CAMERAS
+from teleop_env.rendering import CAMERAS, QUALITIES, make_renderer
 from teleop_env.robot.controller import JOINTS, RobotCommand
 from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 
 ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
 COMMAND = RobotCommand.dtype.names
 """The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
+VIDEO_SIZE = (96, 128)
+"""The cameras' frame size (height, width) unless told otherwise: small, as rendering is slow."""
 
 
 def _feature(names: tuple[str, ...] | list[str], dtype: str = "float32") -> dict[str, Any]:
@@ -56,7 +58,7 @@ class FrameSource(Protocol):
         ...
 
 
-def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
+def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, int] = VIDEO_SIZE,
              extra: dict[str, dict[str, Any]] | None = None) -> dict:  # fmt: skip
     """The dataset's features for an environment, declared once from its field names, with the
     ``extra`` features of a frame source."""
@@ -75,6 +77,8 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
         "next.done": {"dtype": "bool", "shape": (1,), "names": None},
         "next.success": {"dtype": "bool", "shape": (1,), "names": None},
     }
+    if video:
+        check_video_size(video_size, u.model)
     for cam in video:
         if cam not in CAMERAS:
             raise ValueError(f"video camera must be one of {CAMERAS}, got {cam!r}")
@@ -88,6 +92,30 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
             raise ValueError(f"extra frame feature {name!r} clashes with a recorded feature")
         feats[name] = feature
     return feats
+
+
+def parse_video_size(text: str) -> tuple[int, int]:
+    """``"HxW"`` (e.g. ``"96x128"``) as (height, width) pixels."""
+    try:
+        h, w = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"video size must be HEIGHTxWIDTH in pixels, e.g. 96x128, got {text!r}") from None
+    return h, w
+
+
+def check_video_size(size: tuple[int, int], model: mujoco.MjModel) -> None:
+    """A frame size the recorder can render and encode: even sides (the encoder's yuv420p halves
+    them) within the model's offscreen buffer."""
+    h, w = size
+    top_h, top_w = model.vis.global_.offheight, model.vis.global_.offwidth
+    if not (2 <= h <= top_h and 2 <= w <= top_w and h % 2 == 0 and w % 2 == 0):
+        raise ValueError(f"video size must be even, from 2x2 to {top_h}x{top_w} pixels, got {h}x{w}")
+
+
+def task_text(env: gym.Env) -> str:
+    """The dataset's ``task`` string of an environment (LeRobot's language instruction)."""
+    u = env.unwrapped
+    return f"{u.task_name} with the {u.mapping_name} mapping"
 
 
 def git_commit() -> str | None:
@@ -135,21 +163,26 @@ class EpisodeLogger(gym.Wrapper):
     passes it as a :class:`RecordedEpisode` to :meth:`on_episode` (and keeps it in ``last``).
 
     ``video`` names cameras to render (``"fpv"``, ``"tracking"``) at ``video_size`` (height,
-    width); ``pilot`` describes the pilot for the metadata (settable per episode);
+    width) and ``video_quality`` (``"full"``, or ``"fast"``: no shadows, reflections or
+    multisampling, several times cheaper without a GPU); ``pilot`` describes the pilot for the
+    metadata (settable per episode);
     ``frame_source`` adds its :meth:`~FrameSource.frame_values` to every frame."""
 
-    def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = (96, 128),
-                 pilot: dict[str, Any] | None = None,
+    def __init__(self, env: gym.Env, *, video: tuple[str, ...] = (), video_size: tuple[int, int] = VIDEO_SIZE,
+                 video_quality: str = "full", pilot: dict[str, Any] | None = None,
                  frame_source: FrameSource | None = None) -> None:  # fmt: skip
         super().__init__(env)
         u = env.unwrapped
         self.video = tuple(video)
         self.pilot_info = pilot or {}
         self.frame_source = frame_source
-        self.task_text = f"{u.task_name} with the {u.mapping_name} mapping"
+        self.task_text = task_text(env)
         extra = frame_source.frame_features() if frame_source is not None else None
         self._features = features(env, self.video, video_size, extra)
         self._video_size = video_size
+        if video_quality not in QUALITIES:
+            raise ValueError(f"video quality must be one of {QUALITIES}, got {video_quality!r}")
+        self._video_quality = video_quality
         self._renderers: dict[str, mujoco.Renderer] = {}  # made at the first frame: a recorder that
         # only writes episodes collected elsewhere never renders
         self._state = np.empty(mujoco.mj_stateSize(u.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
@@ -227,7 +260,7 @@ class EpisodeLogger(gym.Wrapper):
             frame.update(self.frame_source.frame_values())
         for cam in self.video:
             if cam not in self._renderers:
-                self._renderers[cam] = mujoco.Renderer(m, *self._video_size)
+                self._renderers[cam] = make_renderer(m, self._video_size, self._video_quality)
             renderer = self._renderers[cam]
             renderer.update_scene(d, camera=cam)
             frame[f"observation.images.{cam}"] = renderer.render()
@@ -281,8 +314,8 @@ class TeleopRecorder(EpisodeLogger):
     if a recorder died while writing it); ``force=True`` replaces it, if it is a dataset this
     project recorded; else ``root`` must not exist. ``only_success`` drops episodes that did not
     succeed. A seed already recorded in the dataset is refused. ``video``, ``video_size``,
-    ``pilot`` and ``frame_source`` as for :class:`EpisodeLogger`; ``env_kwargs`` go to the
-    per-episode metadata.
+    ``video_quality``, ``pilot`` and ``frame_source`` as for :class:`EpisodeLogger`;
+    ``env_kwargs`` go to the per-episode metadata.
     :meth:`write` also saves episodes collected elsewhere (in workers, by
     ``teleop_env.apps.jobs.collect_episode``).
     """
@@ -297,12 +330,14 @@ class TeleopRecorder(EpisodeLogger):
         force: bool = False,
         only_success: bool = False,
         video: tuple[str, ...] = (),
-        video_size: tuple[int, int] = (96, 128),
+        video_size: tuple[int, int] = VIDEO_SIZE,
+        video_quality: str = "full",
         pilot: dict[str, Any] | None = None,
         env_kwargs: dict[str, Any] | None = None,
         frame_source: FrameSource | None = None,
     ) -> None:
-        super().__init__(env, video=video, video_size=video_size, pilot=pilot, frame_source=frame_source)
+        super().__init__(env, video=video, video_size=video_size, video_quality=video_quality, pilot=pilot,
+                         frame_source=frame_source)  # fmt: skip
         u = env.unwrapped
         self.root = Path(root)
         self.repo_id = repo_id or f"local/{self.root.name}"
@@ -352,7 +387,7 @@ class TeleopRecorder(EpisodeLogger):
 
         self.dataset = LeRobotDataset.create(
             self.repo_id, fps=self._fps, features=self._features, root=self.root,
-            robot_type=durability.ROBOT_TYPE, use_videos=bool(self.video),
+            robot_type=durability.ROBOT_TYPE, use_videos=bool(self.video), video_backend="pyav",
         )  # fmt: skip
         durability.commit(self.root, 0, None)
 
@@ -389,7 +424,7 @@ class TeleopRecorder(EpisodeLogger):
             if self.dataset is None:
                 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
+                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root, video_backend="pyav")
             for frame in episode.frames:
                 self.dataset.add_frame(frame)
             self.dataset.save_episode()
