@@ -28,10 +28,11 @@ xvfb:
 	  else $$sudo apt-get update -qq && $$sudo apt-get install -y -qq xvfb >/dev/null \
 	    || echo "make: installing xvfb failed: the live-view test will skip"; fi; }
 
-# The suite over two processes (pytest-xdist), a file per process so that module fixtures run once.
+# The suite over two processes (pytest-xdist), a file per process so that module fixtures run once;
+# one BLAS thread each, as the processes and their workers already fill the cores.
 test: $(STAMP) xvfb
 	$(VENV)/bin/ruff check .
-	MUJOCO_GL=egl HF_HUB_OFFLINE=1 $(VENV)/bin/python -m pytest -q -n 2 --dist loadfile
+	MUJOCO_GL=egl HF_HUB_OFFLINE=1 OPENBLAS_NUM_THREADS=1 $(VENV)/bin/python -m pytest -q -n 2 --dist loadfile
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import multiprocessing
+import os
 import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -76,6 +77,10 @@ def _pool_imap(fn: Callable[..., Any], jobs: list[tuple], workers: int) -> Itera
     # ProcessPoolExecutor, not multiprocessing.Pool: a worker that dies (a crash, the OOM killer)
     # fails the run with BrokenProcessPool, where a Pool would replace it and wait forever.
     ctx = multiprocessing.get_context("spawn")
+    # One BLAS thread per worker (read when a worker loads OpenBLAS): the workers already fill the
+    # cores, and the small gain solves gain nothing from more, while busy-waiting BLAS threads of
+    # many processes on few cores were seen to stall episode starts for minutes.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_started)
     done = False
     try:

@@ -91,7 +91,7 @@ def test_sigkill_keeps_every_completed_episode_and_resume_continues(tmp_path):
     assert_stopped(workers)  # the parent-death signal: no orphan goes on recording
     kept = assert_complete(out)  # loads as it is: an episode in progress lives in memory only
     res = subprocess.run(record_cmd(out, "--resume", "--episodes", "2"), cwd=REPO, env=ENV,
-                         capture_output=True, text=True)  # fmt: skip
+                         capture_output=True, text=True, timeout=300)  # fmt: skip
     assert res.returncode == 0, res.stderr
     assert f"{kept + 2} in all" in res.stdout
     assert assert_complete(out) == kept + 2  # seeds continue: none twice
@@ -150,7 +150,7 @@ def test_a_kill_while_an_episode_is_written_costs_only_that_episode(tmp_path, wh
     out = tmp_path / "ds"
     script = textwrap.dedent(CRASH.format(env=ENV_ID))
     res = subprocess.run([sys.executable, "-c", script, where, str(out)], cwd=REPO, env=ENV,
-                         capture_output=True, text=True)  # fmt: skip
+                         capture_output=True, text=True, timeout=300)  # fmt: skip
     assert res.returncode == 9, res.stdout + res.stderr
     with TeleopRecorder(gym.make(ENV_ID, **SHORT), out, resume=True) as rec:
         expected = 3 if where == "sidecar" else 2  # the third was committed, its line restored
