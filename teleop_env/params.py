@@ -281,7 +281,12 @@ class SceneParams(Validated):
     )
     box_mass: float = param(2.5, "kg", "P: the paper's box", lo=1e-3)
     box_size: float = param(0.2, "m", "S: edge of the cubic box (about 0.2 m)", lo=0.05, hi=0.23)
-    box_friction: float = param(1.0, "-", "S: cardboard with a high-friction grip tape", lo=0.0)
+    box_friction: float = param(
+        1.0,
+        "-",
+        "S: cardboard with a high-friction grip tape; a contact takes the larger of its geoms' (§7)",
+        lo=0.0,
+    )
     box_torsion: float = param(
         0.002, "m", "S: no more than pad_torsion, so a gripped box pivots to hang under the pads", lo=0.0
     )
@@ -292,7 +297,9 @@ class SceneParams(Validated):
     plate_radius: float = param(0.07, "m", "S: a small plate", lo=0.01)
     plate_thickness: float = param(0.03, "m", "S: a small plate", lo=0.005)
     bar_radius: float = param(0.012, "m", "S: a thin bar", lo=0.002)
-    floor_friction: float = param(1.0, "-", "S: rubber wheel on a lab floor", lo=0.0)
+    floor_friction: float = param(
+        1.0, "-", "S: rubber wheel on a lab floor; a contact takes the larger of its geoms' (§7)", lo=0.0
+    )
 
     @property
     def plate_mass(self) -> float:
