@@ -115,7 +115,10 @@ def parser() -> argparse.ArgumentParser:
         default="scripted:expert",
         help=f"{SPECS} (default: %(default)s)",
     )
-    p.add_argument("--episodes", type=int, default=1, help="episodes to record (default: 1; 0 with --resume)")
+    p.add_argument(
+        "--episodes", type=int, default=1,
+        help="episodes to record (default: 1; with --resume, 0 only recovers the dataset)",
+    )  # fmt: skip
     p.add_argument("--out", required=True, help="dataset folder (made; its parents too)")
     p.add_argument(
         "--video", action="append", default=[], choices=("fpv", "tracking"),
@@ -137,8 +140,16 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--only-success", action="store_true", help="keep successful episodes only")
     p.add_argument("--kwargs", help="JSON of environment keyword arguments, e.g. '{\"duration\": 10}'")
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--resume", action="store_true", help="append to an existing dataset")
-    group.add_argument("--force", action="store_true", help="replace an existing dataset")
+    group.add_argument(
+        "--resume", action="store_true",
+        help="append to an existing dataset, after bringing it back to its completed episodes if a "
+        "recorder died writing it; the seeds continue after the recorded ones",
+    )  # fmt: skip
+    group.add_argument(
+        "--force", action="store_true",
+        help="replace an existing dataset that this project recorded (never another folder, nor one "
+        "being written)",
+    )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parallel.add_arguments(p)
     return p
