@@ -164,6 +164,31 @@ class _SavePilot(BaseCallback):
         return True
 
 
+class _EvalReport(BaseCallback):
+    """After each of EvalCallback's evaluations (as its ``callback_after_eval``), one line: the step,
+    the success and mean return of its episodes, written above the progress bar. SB3's logger has
+    them too (``eval/success_rate``, ``eval/mean_reward`` in ``logs/progress.csv``)."""
+
+    def _on_step(self) -> bool:
+        ev = self.parent
+        successes = ev.evaluations_successes[-1] if ev.evaluations_successes else []
+        success = f"{int(sum(successes))}/{len(successes)}" if len(successes) else "-"
+        tqdm.write(f"teleop-train: step {self.num_timesteps}: eval success {success}, "
+                   f"return {ev.last_mean_reward:.1f} (best {ev.best_mean_reward:.1f})")  # fmt: skip
+        return True
+
+
+def _logger(out: Path):
+    """SB3's logger writing ``out/logs/progress.csv``, and TensorBoard events there when
+    tensorboard is installed (it is not a dependency)."""
+    import importlib.util
+
+    from stable_baselines3.common.logger import configure
+
+    formats = ["csv"] + (["tensorboard"] if importlib.util.find_spec("tensorboard") else [])
+    return configure(str(out / "logs"), formats)
+
+
 class _TqdmCallback(BaseCallback):
     """A progress bar over training timesteps (SB3's own needs the `rich` package)."""
 
@@ -236,11 +261,12 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     callbacks = CallbackList([
         EvalCallback(eval_env, n_eval_episodes=3, eval_freq=max(steps // (10 * n_envs), 1000),
                      callback_on_new_best=_SavePilot(out / "best", meta), log_path=str(out / "eval"),
-                     verbose=0),
+                     callback_after_eval=_EvalReport(), verbose=0),
         _SavePilot(out / "checkpoints", meta, every=max(steps // 5, 1000 * n_envs)),
         _TqdmCallback(steps, disable=not progress),
     ])  # fmt: skip
     eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics
+    model.set_logger(_logger(out))
     model.learn(total_timesteps=steps, callback=callbacks, reset_num_timesteps=before is None)
     _save_sb3_weights(out, model, venv)
     _meta(out, **meta, total_timesteps=steps + (before["total_timesteps"] if before else 0))
@@ -416,7 +442,8 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, 
             batch_size: int, epochs: int, seed: int, progress: bool, history: tuple[int, int] = BC_HISTORY,
             chunk: int = BC_CHUNK, desc: str = "teleop-train bc"):  # fmt: skip
     """A fresh network fitted to (obs with its ``history``, the next ``chunk`` actions) by
-    mean-squared error; returns its checkpoint and loss."""
+    mean-squared error; returns its checkpoint and each epoch's mean loss (shown on the progress
+    bar, and printed at every tenth of the epochs)."""
     import torch
 
     obs = stack_history(obs, episode, *history)
@@ -429,15 +456,23 @@ def _fit_bc(obs: np.ndarray, act: np.ndarray, episode: np.ndarray, hidden: int, 
     loader = torch.utils.data.DataLoader(
         torch.utils.data.TensorDataset(x, y), batch_size=batch_size, shuffle=True
     )
-    for _ in tqdm(range(epochs), desc=desc, unit="epoch", disable=not progress):
+    losses: list[float] = []
+    bar = tqdm(range(epochs), desc=desc, unit="epoch", disable=not progress)
+    for epoch in bar:
+        total = 0.0
         for xb, yb in loader:
             loss = torch.nn.functional.mse_loss(net(xb), yb)
             opt.zero_grad()
             loss.backward()
             opt.step()
+            total += loss.item() * len(xb)
+        losses.append(total / len(x))
+        bar.set_postfix(loss=f"{losses[-1]:.5f}")
+        if progress and (epoch + 1) % max(epochs // 10, 1) == 0:
+            bar.write(f"{desc}: epoch {epoch + 1}/{epochs}, loss {losses[-1]:.5f}")
     ckpt = {"state_dict": net.state_dict(), "mean": torch.from_numpy(mean), "std": torch.from_numpy(std),
             "hidden": hidden, "history": list(history), "chunk": chunk}  # fmt: skip
-    return ckpt, loss.item()
+    return ckpt, losses
 
 
 def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, epochs: int = 30,
@@ -481,7 +516,7 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     obs, act, episode, episodes = _demonstrations(dataset, env_id, successful, lean_range)
     fit = dict(hidden=hidden, lr=lr, batch_size=batch_size, epochs=epochs, seed=seed, progress=progress,
                history=(frames, spacing), chunk=chunk)  # fmt: skip
-    ckpt, loss = _fit_bc(obs, act, episode, **fit)
+    ckpt, losses = _fit_bc(obs, act, episode, **fit)
     config = {
         "epochs": epochs,
         "hidden": hidden,
@@ -498,7 +533,7 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     actions = {"reflex": True, "lean_range_deg": lean_range_deg} if reflex else None
     meta = dict(algo="BC", config=config, dataset=str(dataset), episodes=episodes, frames=len(obs),
                 env_id=env_id, seed=seed, command=command, pilot_actions=actions)  # fmt: skip
-    _save_bc(out, ckpt, meta, loss)
+    _save_bc(out, ckpt, meta, losses)
     if dagger_rounds:
         from agents.dagger import dagger
 
@@ -508,10 +543,10 @@ def train_bc(dataset: str | Path, out: str | Path, env_id: str | None = None, ep
     return out
 
 
-def _save_bc(out: Path, ckpt: dict, meta: dict, loss: float) -> None:
-    """Write the BC pilot (every fit, DAgger's too, is saved here)."""
-    _write_bc_weights(out, ckpt, loss)
-    _meta(out, **meta, final_loss=loss)
+def _save_bc(out: Path, ckpt: dict, meta: dict, losses: list[float]) -> None:
+    """Write the BC pilot (every fit, DAgger's too, is saved here), with its loss per epoch."""
+    _write_bc_weights(out, ckpt, losses[-1] if losses else None)
+    _meta(out, **meta, final_loss=losses[-1] if losses else None, epoch_losses=losses)
 
 
 def _write_bc_weights(out: Path, ckpt: dict[str, Any], loss: float | None = None) -> None:

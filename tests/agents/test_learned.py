@@ -4,6 +4,7 @@ load back as pilots that act in the environment, and the zoo's BC pilot meets is
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import gymnasium as gym
@@ -38,11 +39,15 @@ def _act_a_little(spec: str) -> None:
     assert info["kind"] == spec.split(":")[0]
 
 
-def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path):
+def test_ppo_smoke_run_saves_a_pilot_with_its_config(tmp_path, capsys):
     out = tmp_path / "ppo"
     code = train.main(["--env", "teleop/Carry-DCM-v0", "--steps", "2048", "--n-envs", "2", "--out", str(out),
                        "--no-progress"])  # fmt: skip
     assert code == 0
+    # It says how it learns: a line per evaluation, and SB3's log as CSV.
+    assert re.search(r"step 2000: eval success [0-3]/3, return -?[0-9.]+ \(best", capsys.readouterr().out)
+    log = (out / "logs" / "progress.csv").read_text().splitlines()
+    assert {"eval/success_rate", "eval/mean_reward"} <= set(log[0].split(","))
     meta = json.loads((out / "meta.json").read_text())
     assert meta["algo"] == "PPO" and meta["env_id"] == "teleop/Carry-DCM-v0" and meta["seed"] == 0
     assert meta["command"].startswith("teleop-train --env teleop/Carry-DCM-v0 --steps 2048")
@@ -87,6 +92,8 @@ def test_bc_smoke_run_learns_from_the_reference_dataset(tmp_path):
     )
     meta = json.loads((out / "meta.json").read_text())
     assert meta["episodes"] and np.isfinite(meta["final_loss"])
+    assert len(meta["epoch_losses"]) == 3 and meta["epoch_losses"][-1] == meta["final_loss"]
+    assert meta["epoch_losses"][-1] < meta["epoch_losses"][0]  # it learns
     assert meta["pilot_actions"]["reflex"]  # it clones leans and acts through the reflex
     _act_a_little(f"bc:{out}")
 

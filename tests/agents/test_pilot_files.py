@@ -294,5 +294,5 @@ def test_a_non_finite_bc_fit_is_never_written(tmp_path, broken):
             "history": [1, 1], "chunk": 1}  # fmt: skip
     out = tmp_path / "bc"
     with pytest.raises(ValueError, match="not finite"):
-        _save_bc(out, ckpt, {"algo": "BC"}, float("nan") if broken == "loss" else 0.1)
+        _save_bc(out, ckpt, {"algo": "BC"}, [0.2, float("nan") if broken == "loss" else 0.1])
     assert not (out / "bc.pt").exists() and not (out / "meta.json").exists()
