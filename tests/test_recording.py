@@ -180,15 +180,18 @@ def test_camera_video_is_recorded_and_decodes(tmp_path):
     env = gym.make("teleop/Carry-Velocity-v0", max_episode_steps=40)
     root = tmp_path / "video"
     with TeleopRecorder(env, root, video=("fpv",), video_size=(48, 64)) as rec:
-        obs, _ = rec.reset(seed=0)
-        pilot = ScriptedPilot(env, seed=0)
-        for _ in range(40):
-            obs, _, term, trunc, _ = rec.step(pilot.act(obs))
-            if term or trunc:
-                break
+        for seed in (0, 1):  # the second goes to a video file of its own, after the first's commit
+            obs, _ = rec.reset(seed=seed)
+            pilot = ScriptedPilot(env, seed=seed)
+            for _ in range(40):
+                obs, _, term, trunc, _ = rec.step(pilot.act(obs))
+                if term or trunc:
+                    break
     ds = LeRobotDataset("local/video", root=root, video_backend="pyav")
-    frame = ds[10]["observation.images.fpv"]
-    assert tuple(frame.shape) == (3, 48, 64) and float(frame.mean()) > 0.05
+    assert ds.num_episodes == 2
+    for i in (10, len(ds) - 10):
+        frame = ds[i]["observation.images.fpv"]
+        assert tuple(frame.shape) == (3, 48, 64) and float(frame.mean()) > 0.05
     with pytest.raises(ValueError, match="camera"):
         TeleopRecorder(gym.make("teleop/Carry-Velocity-v0"), tmp_path / "bad", video=("side",))
 
