@@ -7,7 +7,6 @@ instead sets the stored MuJoCo states one by one (to re-render or inspect an epi
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -16,7 +15,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from teleop_env.recording import env_kwargs_of, open_dataset, read_sidecar
+from teleop_env.recording import beyond_registered, env_kwargs_of, jsonable, open_dataset, read_sidecar
 
 
 def load_episode(root: str | Path, episode: int = 0, columns: tuple[str, ...] = ("action",)) -> dict:
@@ -49,8 +48,9 @@ class ReplayPilot:
             held = f"seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} episodes)" if seeds else "no seeded episode"
             raise ValueError(f"{root} has no episode recorded at seed {seed}; it holds {held}")
         env_id = env.spec.id if env.spec is not None else None
-        kwargs = json.loads(json.dumps(env_kwargs_of(env), default=repr))
-        if (line["env_id"], line["env_kwargs"]) != (env_id, kwargs):
+        kwargs = jsonable(env_kwargs_of(env))
+        recorded = jsonable(beyond_registered(line["env_id"], line["env_kwargs"]))
+        if (line["env_id"], recorded) != (env_id, kwargs):
             raise ValueError(
                 f"{root} episode {line['episode_index']} was recorded on {line['env_id']} with "
                 f"{line['env_kwargs']}, not on {env_id} with {kwargs}: a replay reproduces it only there"

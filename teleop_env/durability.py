@@ -63,6 +63,7 @@ class DatasetLock:
 
     def __init__(self, root: str | Path) -> None:
         root = Path(root)
+        root = root.resolve()  # one lock whatever path (or symbolic link) names the folder
         self.path = root.parent / f".{root.name}.lock"
         self.root = root
         self._file = None
@@ -121,9 +122,15 @@ def is_project_dataset(root: str | Path) -> bool:
         return False
 
 
+LEROBOT_FOLDERS = ("data", "videos", "images", "meta")
+"""Where LeRobot writes (and so where a commit's files are): a user's own files beside them, a
+README or a download cache, are neither committed nor ever removed."""
+
+
 def _files(root: Path) -> list[Path]:
     own = {COMMIT, SIDECAR}
-    return [p for p in sorted(root.rglob("*")) if p.is_file() and p.relative_to(root).as_posix() not in own]
+    files = (p for d in LEROBOT_FOLDERS for p in (root / d).rglob("*"))
+    return sorted(p for p in files if p.is_file() and p.relative_to(root).as_posix() not in own)
 
 
 def read_commit(root: str | Path) -> dict[str, Any] | None:
@@ -145,6 +152,8 @@ def commit(root: str | Path, episodes: int, line: dict[str, Any] | None) -> None
     for path in files:  # the data must be on disk before the record that points at it
         with open(path, "rb") as f:
             os.fsync(f.fileno())
+    for folder in {p.parent for p in files}:  # and so must their names in new folders
+        _fsync_dir(folder)
     rel = {p.relative_to(root).as_posix(): p for p in files}
     record = {
         "episodes": episodes,
@@ -160,7 +169,7 @@ def commit(root: str | Path, episodes: int, line: dict[str, Any] | None) -> None
             os.fsync(f.fileno())
 
 
-def _sidecar_lines(root: Path) -> list[str]:
+def sidecar_lines(root: Path) -> list[str]:
     """The complete lines of the sidecar (a line cut short by a crash is not one)."""
     path = root / SIDECAR
     if not path.exists():
@@ -193,27 +202,25 @@ def recover(root: str | Path) -> list[str]:
     if record is None:
         raise ValueError(f"{root} has no commit record ({COMMIT})")
     undone = []
-    for path in _files(root):
-        r = path.relative_to(root).as_posix()
-        if r in REWRITTEN:
-            continue
-        if r not in record["files"]:
-            path.unlink()
-            undone.append(f"removed {r}")
-        elif path.stat().st_size != record["files"][r]:
-            raise ValueError(f"cannot recover {root}: {r} changed after it was committed")
-    for r in record["files"]:
+    for r, size in record["files"].items():  # every check before anything is removed
         if not (root / r).exists():
             raise ValueError(f"cannot recover {root}: the committed file {r} is missing")
+        if (root / r).stat().st_size != size:
+            raise ValueError(f"cannot recover {root}: {r} changed after it was committed")
+    for path in _files(root):
+        r = path.relative_to(root).as_posix()
+        if r not in REWRITTEN and r not in record["files"]:
+            path.unlink()
+            undone.append(f"removed {r}")
     for r, data in record["rewritten"].items():
         data = base64.b64decode(data)
         if not (root / r).exists() or (root / r).read_bytes() != data:
             atomic_write(root / r, data)
             undone.append(f"restored {r}")
-    for d in sorted((p for p in root.rglob("*") if p.is_dir()), reverse=True):
+    for d in sorted((p for f in LEROBOT_FOLDERS for p in (root / f).rglob("*") if p.is_dir()), reverse=True):
         with contextlib.suppress(OSError):
             d.rmdir()  # empty folders left by the removed files (LeRobot's image folders)
-    kept = [t for t in _sidecar_lines(root) if json.loads(t).get("episode_index", -1) < record["episodes"]]
+    kept = [t for t in sidecar_lines(root) if json.loads(t).get("episode_index", -1) < record["episodes"]]
     if record["line"] is not None and len(kept) == record["episodes"] - 1:
         kept.append(json.dumps(record["line"]))
     text, path = "".join(t + "\n" for t in kept), root / SIDECAR

@@ -34,12 +34,23 @@ def add_arguments(parser) -> None:
     )  # fmt: skip
 
 
+def check_backend(workers: int = 1, ray: str | None = None) -> None:
+    """Refuse a worker count or a Ray request that cannot run, before any work (or a dataset
+    replaced by --force) depends on it."""
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    if ray is not None:
+        try:
+            import ray as _  # noqa: F401
+        except ImportError as err:
+            raise ValueError("--ray needs Ray: pip install 'teleop-env[ray]'") from err
+
+
 def imap(fn: Callable[..., Any], jobs: Iterable[tuple], *, workers: int = 1, ray: str | None = None,
          desc: str = "", progress: bool = True) -> Iterator[Any]:  # fmt: skip
     """``fn(*job)`` for each job, in order, with a progress bar over the jobs."""
     jobs = list(jobs)
-    if workers < 1:
-        raise ValueError(f"workers must be at least 1, got {workers}")
+    check_backend(workers, ray)
     bar = tqdm(total=len(jobs), desc=desc, unit="episode", disable=not progress)
     if ray is not None:
         results = _ray_imap(fn, jobs, ray, workers)

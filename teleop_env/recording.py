@@ -35,6 +35,8 @@ from teleop_env.rendering import CAMERAS, QUALITIES, make_renderer
 from teleop_env.robot.controller import JOINTS, RobotCommand
 from teleop_env.spaces import ENVIRONMENT_STATE_FIELDS, names
 
+LEROBOT_FEATURES = ("timestamp", "frame_index", "episode_index", "index", "task_index")
+"""Features LeRobot adds to every dataset itself."""
 ROBOT_BODY = ("theta_R", "theta_R_dot", "x_R", "x_R_dot", "h_R")
 COMMAND = RobotCommand.dtype.names
 """The retargeted reference the mapping sends to the controller (``RobotCommand``), in order."""
@@ -278,7 +280,8 @@ def stop_signals_interrupt() -> None:
     """Make SIGTERM and SIGHUP (what ``timeout``, ``docker stop``, systemd and Slurm send) stop the
     process as Ctrl-C does: by KeyboardInterrupt, so that the recorder's ``finally`` closes it."""
     for s in STOP_SIGNALS[1:]:
-        signal.signal(s, _raise_interrupt)
+        if signal.getsignal(s) is not signal.SIG_IGN:  # nohup's ignored SIGHUP stays ignored
+            signal.signal(s, _raise_interrupt)
 
 
 @contextlib.contextmanager
@@ -342,7 +345,7 @@ class TeleopRecorder(EpisodeLogger):
         self.root = Path(root)
         self.repo_id = repo_id or f"local/{self.root.name}"
         self.only_success = only_success
-        self.env_kwargs = env_kwargs or {}
+        self.env_kwargs = env_kwargs if env_kwargs is not None else jsonable(env_kwargs_of(env))
         self.env_id = env.spec.id if env.spec is not None else f"teleop/{u.task_name}-{u.mapping_name}-v0"
         self._fps = round(1.0 / u.dt)
         self._closed = False
@@ -380,7 +383,22 @@ class TeleopRecorder(EpisodeLogger):
             shutil.rmtree(self.root)
             self._create()
             return ["no episode had been committed: the dataset was made anew"]
-        return durability.recover(self.root)
+        undone = durability.recover(self.root)  # first: info.json may be the half-written one
+        self._check_features()
+        return undone
+
+    def _check_features(self) -> None:
+        """A resumed dataset must hold the features this recorder writes (the same cameras and
+        sizes, a person's device inputs or none): refused before any episode runs, not after."""
+        stored = json.loads((self.root / "meta" / "info.json").read_text())["features"]
+        stored = {k: (v["dtype"], list(v["shape"])) for k, v in stored.items() if k not in LEROBOT_FEATURES}
+        ours = {k: (v["dtype"], list(v["shape"])) for k, v in self._features.items()}
+        if stored != ours:
+            differ = sorted(k for k in stored.keys() | ours.keys() if stored.get(k) != ours.get(k))
+            raise ValueError(
+                f"cannot resume {self.root}: its features differ from this recording's in {differ} "
+                "(another camera, video size, pilot kind or environment)"
+            )
 
     def _create(self) -> None:
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
@@ -406,25 +424,26 @@ class TeleopRecorder(EpisodeLogger):
             return False
         if episode.seed is not None and episode.seed in self.seeds:
             raise ValueError(f"seed {episode.seed} is already recorded in {self.root}")
-        line = {
-            "episode_index": self.num_episodes,
-            "env_id": self.env_id,
-            "env_kwargs": self.env_kwargs,
-            "seed": episode.seed,
-            "reset_options": episode.options,
-            "pilot": episode.pilot,
-            "ended": episode.ended,
-            "frames": len(episode.frames),
-            "episode_metrics": {k: (None if not np.isfinite(v) else v) for k, v in episode.metrics.items()},
-            "versions": versions(),
-            "git_commit": git_commit(),
-        }
-        # A stop signal here would cost the episode being written: it waits for the commit.
+        # A stop signal from here on would cost a completed episode: it waits for the commit.
         with _interrupts_deferred():
+            line = {
+                "episode_index": self.num_episodes,
+                "env_id": self.env_id,
+                "env_kwargs": self.env_kwargs,
+                "seed": episode.seed,
+                "reset_options": episode.options,
+                "pilot": episode.pilot,
+                "ended": episode.ended,
+                "frames": len(episode.frames),
+                "episode_metrics": {k: (v if np.isfinite(v) else None) for k, v in episode.metrics.items()},
+                "versions": versions(),
+                "git_commit": git_commit(),
+            }
+            json.dumps(line)  # a value JSON cannot hold fails here, before any file is written
             if self.dataset is None:
                 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root, video_backend="pyav")
+                self.dataset = LeRobotDataset.resume(self.repo_id, root=self.root)
             for frame in episode.frames:
                 self.dataset.add_frame(frame)
             self.dataset.save_episode()
@@ -432,7 +451,7 @@ class TeleopRecorder(EpisodeLogger):
             self.dataset = None
             self._episodes += 1
             durability.commit(self.root, self._episodes, line)
-        self.seeds.add(episode.seed)
+            self.seeds.add(episode.seed)
         return True
 
     def close(self) -> None:
@@ -457,18 +476,30 @@ def env_kwargs_of(env: gym.Env) -> dict[str, Any]:
     """The keyword arguments ``env`` was made with (``gym.make``'s, beyond its ID's registered ones)."""
     if env.spec is None:
         return {}
-    registered = gym.spec(env.spec.id).kwargs
-    return {k: v for k, v in env.spec.kwargs.items() if k not in registered or registered[k] != v}
+    return beyond_registered(env.spec.id, env.spec.kwargs)
+
+
+def beyond_registered(env_id: str, kwargs: dict[str, Any]) -> dict[str, Any]:
+    """``kwargs`` without those that only repeat what ``env_id`` is registered with."""
+    try:
+        registered = gym.spec(env_id).kwargs
+    except gym.error.Error:
+        return dict(kwargs)
+    return {k: v for k, v in kwargs.items() if k not in registered or registered[k] != v}
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` as it reads back from JSON (tuples become lists; what JSON cannot hold, its repr)."""
+    return json.loads(json.dumps(value, default=repr))
 
 
 def recorded_seeds(root: str | Path) -> set[int]:
     """The seeds of the episodes recorded in the dataset at ``root`` (committed ones included
     whose sidecar line a crash cut off)."""
-    root = Path(root)
-    if not (root / SIDECAR).exists():
+    try:
+        lines = read_sidecar(root)
+    except ValueError:  # no dataset (yet)
         return set()
-    record = durability.read_commit(root)
-    lines = read_sidecar(root) + ([record["line"]] if record and record["line"] else [])
     return {line["seed"] for line in lines if line.get("seed") is not None}
 
 
@@ -503,8 +534,13 @@ def open_dataset(root: str | Path, episodes: list[int] | None = None):
 
 
 def read_sidecar(root: str | Path) -> list[dict[str, Any]]:
-    """The per-episode metadata lines of a recorded dataset."""
-    path = Path(root) / SIDECAR
-    if not path.exists():
+    """The per-episode metadata lines of a recorded dataset: the complete lines of its sidecar, and
+    the committed episode's if a crash cut it off there."""
+    root = Path(root)
+    record = durability.read_commit(root)
+    if not (root / SIDECAR).exists() and not (record and record["line"]):
         raise ValueError(f"{root} has no {SIDECAR}: not a teleop dataset")
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    lines = [json.loads(t) for t in durability.sidecar_lines(root)]
+    if record and record["line"] and len(lines) == record["episodes"] - 1:
+        lines.append(record["line"])
+    return lines

@@ -192,9 +192,30 @@ def test_force_replaces_only_a_dataset_of_this_project(tmp_path, capsys):
     assert "not one" in capsys.readouterr().err and (folder / "notes.txt").read_text() == "mine"
     assert record.main([*args, "--resume"]) == 2  # nor is it resumed
     ours = tmp_path / "ours"
-    assert record.main([*args[:3], str(ours), *args[4:]]) == 0
-    assert record.main([*args[:3], str(ours), *args[4:], "--force"]) == 0
+    mine = [*args[:3], str(ours), *args[4:]]
+    assert record.main(mine) == 0
+    assert record.main([*mine, "--force", "--workers", "0"]) == 2  # refused before anything is deleted
+    assert record.main([*mine, "--force"]) == 0
     assert assert_complete(ours) == 1
+    (ours / "README.md").write_text("notes beside the dataset")  # neither uncommitted nor removed
+    assert record.main([*mine, "--resume", "--video", "fpv"]) == 2  # other features: refused at once
+    assert "features differ" in capsys.readouterr().err
+    assert record.main([*mine, "--resume"]) == 0
+    assert assert_complete(ours) == 2 and (ours / "README.md").exists()
+
+
+def test_sighup_ignored_by_nohup_stays_ignored():
+    from teleop_env.recording import stop_signals_interrupt
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGHUP, signal.SIGTERM)}
+    try:
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+        stop_signals_interrupt()
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL  # SIGTERM now stops like Ctrl-C
+    finally:
+        for s, h in before.items():
+            signal.signal(s, h)
 
 
 def test_resume_continues_after_the_recorded_seeds_even_with_only_success(tmp_path):

@@ -44,6 +44,8 @@ def collect_episode(env_id: str, env_kwargs: dict, pilot_spec: str, seed: int, v
         obs, _ = logger.reset(seed=seed)
         while logger.last is None:
             obs = logger.step(pilot.act(obs))[0]
+            if logger.last is None and getattr(pilot, "episode_over", False):  # a replay played out
+                logger.end_episode(getattr(pilot, "meta", {}).get("ended", "pilot"))
         return logger.last
     finally:
         logger.close()

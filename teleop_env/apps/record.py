@@ -43,6 +43,7 @@ def record(args: argparse.Namespace) -> int:
     if args.episodes < (0 if args.resume else 1):  # --resume --episodes 0: recover, record nothing
         raise ValueError(f"--episodes must be at least {0 if args.resume else 1}, got {args.episodes}")
     parse_spec(args.pilot)  # a bad pilot fails here, not in a worker after the dataset exists
+    parallel.check_backend(args.workers, args.ray)  # and bad workers before --force replaces it
     out = Path(args.out)
     if out.exists() and not (args.resume or args.force):
         raise ValueError(f"{out} exists: pass --resume to append to it or --force to replace it")
@@ -68,17 +69,18 @@ def record(args: argparse.Namespace) -> int:
     video = tuple(args.video)
     jobs = [(args.env, kwargs, args.pilot, first + k, video, video_size, args.video_quality)
             for k in range(args.episodes)]  # fmt: skip
-    saved = 0
+    before = recorder.num_episodes
     try:
         for episode in parallel.imap(collect_episode, jobs, workers=args.workers, ray=args.ray,
                                      desc="teleop-record", progress=not args.no_progress):  # fmt: skip
-            saved += recorder.write(episode)
+            recorder.write(episode)
     except KeyboardInterrupt:
         print("teleop-record: interrupted; keeping the completed episodes", file=sys.stderr)
         return 130
     finally:
         recorder.close()
-        print(f"teleop-record: {out}: {saved} new episode(s), {recorder.num_episodes} in all")
+        new = recorder.num_episodes - before  # counted on disk: an interrupt may follow a commit
+        print(f"teleop-record: {out}: {new} new episode(s), {recorder.num_episodes} in all")
     return 0
 
 
@@ -159,8 +161,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         return record(args)
-    except (ValueError, TypeError, RuntimeError, json.JSONDecodeError) as err:  # RuntimeError: no
-        # device, or the dataset is being written (DatasetBusyError)
+    except KeyboardInterrupt:  # before the first episode: nothing to keep
+        print("teleop-record: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, TypeError, RuntimeError, OSError, json.JSONDecodeError) as err:  # RuntimeError:
+        # no device, or the dataset is being written (DatasetBusyError); OSError: a folder or Ray
         print(f"teleop-record: {err}", file=sys.stderr)
         return 2
 
