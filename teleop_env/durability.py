@@ -148,16 +148,21 @@ def commit(root: str | Path, episodes: int, line: dict[str, Any] | None) -> None
     """Commit the dataset at ``root`` as it is on disk (LeRobot finalized): ``episodes`` in all,
     the last with its metadata ``line`` (appended to the sidecar; None: no new episode)."""
     root = Path(root)
-    files = _files(root)
-    for path in files:  # the data must be on disk before the record that points at it
+    rel = {p.relative_to(root).as_posix(): p for p in _files(root)}
+    sizes = {r: p.stat().st_size for r, p in rel.items() if r not in REWRITTEN}
+    before = (read_commit(root) or {}).get("files", {})
+    # The files new since the last commit must be on disk, their names in new folders too, before
+    # the record that points at them (the committed ones already are; the rewritten ones the record
+    # itself holds).
+    new = [rel[r] for r, size in sizes.items() if before.get(r) != size]
+    for path in new:
         with open(path, "rb") as f:
             os.fsync(f.fileno())
-    for folder in {p.parent for p in files}:  # and so must their names in new folders
+    for folder in {p.parent for p in new}:
         _fsync_dir(folder)
-    rel = {p.relative_to(root).as_posix(): p for p in files}
     record = {
         "episodes": episodes,
-        "files": {r: p.stat().st_size for r, p in rel.items() if r not in REWRITTEN},
+        "files": sizes,
         "rewritten": {r: base64.b64encode(p.read_bytes()).decode() for r, p in rel.items() if r in REWRITTEN},
         "line": line,
     }
