@@ -5,7 +5,6 @@ loading one runs no code from it (:mod:`agents.pilot_files`)."""
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 from collections import deque
@@ -218,8 +217,9 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from agents.vec_env import TeleopSB3VecEnv
 
     if algo not in ("PPO", "SAC"):
         raise ValueError(f"algo must be PPO or SAC, got {algo!r}")
@@ -235,14 +235,13 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     before = _resumed(resume, env_id, algo, env_kwargs) if resume else None
     if before:
         config, actions_config, env_kwargs = before["config"], before["pilot_actions"], before["env_kwargs"]
-    vec_cls = SubprocVecEnv if n_envs > 1 else None
-    make = functools.partial(
-        _make_env, env_id, env_kwargs, actions_config
-    )  # worker processes register the IDs too
-    train_env = make_vec_env(make, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls)
-    eval_env = VecNormalize(
-        make_vec_env(make, n_envs=1, seed=seed + 10_000), training=False, norm_reward=False
-    )
+    # The batched environment (teleop_env.vector): the n_envs loops step across the cores in this
+    # process, the same numbers as SB3's SubprocVecEnv of single environments gave, faster.
+    train_env = VecMonitor(TeleopSB3VecEnv(env_id, n_envs, env_kwargs, actions_config))
+    train_env.seed(seed)
+    eval_env = VecMonitor(TeleopSB3VecEnv(env_id, 1, env_kwargs, actions_config))
+    eval_env.seed(seed + 10_000)
+    eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
     if before:  # the statistics, weights and optimiser state it was saved with, read as data
         stats = read_normalization(Path(resume) / NORMALIZATION, train_env.observation_space.shape)
         settings = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")

@@ -34,7 +34,8 @@ def _register(mapping: str) -> list[str]:
     # the environment truncates it itself.
     ids = [env_id(task, mapping) for task in TASKS]
     for task, i in zip(TASKS, ids, strict=True):
-        gym.register(id=i, entry_point="teleop_env.env:TeleopEnv", kwargs={"task": task, "mapping": mapping})
+        gym.register(id=i, entry_point="teleop_env.env:TeleopEnv", kwargs={"task": task, "mapping": mapping},
+                     vector_entry_point="teleop_env.vector:TeleopVectorEnv")  # fmt: skip
     return ids
 
 

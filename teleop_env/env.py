@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from teleop_env.hmi import CompensationTrigger, HapticChannel, HMICommand, PilotBody
-from teleop_env.loop import MJ_STEP, UNSTABLE_WARNINGS, LoopParts, StepSums, pilot_step
+from teleop_env.loop import MJ_STEP, UNSTABLE_WARNINGS, LoopIO, LoopParts, StepSums, pilot_step
 from teleop_env.mappings import MAPPINGS
 from teleop_env.metrics import EpisodeLog, episode_metrics
 from teleop_env.params import (
@@ -108,6 +108,8 @@ class TeleopEnv(gym.Env):
         self._view = SceneView(self.sim, render_mode, width, height, camera)
         self._hmi = HMICommand()
         self._sums = StepSums()
+        self._io = LoopIO()
+        self._parts: LoopParts | None = None  # built at the first step of an episode
         self._episode_over = True
 
     # --- Gymnasium API ---------------------------------------------------------------------
@@ -147,11 +149,14 @@ class TeleopEnv(gym.Env):
         self.body.h_H = self._inverse_height(start.h_R)
         self.body.grip = 1.0 if start.hold else 0.0
         self.mapping.reset(ctl.state)
-        self._F = self.haptics.reset(self.mapping.feedback(self.body, ctl.state, ctl))
+        self._io.F = self.haptics.reset(self.mapping.feedback(self.body, ctl.state, ctl))
+        self._io.payload_mass = mass
         self._hmi = HMICommand(
             p_H=0.0, h_H_target=self.body.h_H, phi_1=start.phi_1, phi_2=start.phi_2, grip=self.body.grip
         )
         self.trigger.reset(start.hold)
+        self._io.compensate = self.trigger.on
+        self._parts = None  # the reset replaced some records
         self._grasped = start.hold
         self._steps = 0
         self._unstable_count = self._warnings()[0]
@@ -166,10 +171,20 @@ class TeleopEnv(gym.Env):
         return self._observation(signals), self._info(signals, dict.fromkeys(REWARD_TERMS, 0.0), clipped=0)
 
     def step(self, action):
+        clipped = self._begin_step(action)
+        self._run_substeps()
+        return self._end_step(clipped)
+
+    def _begin_step(self, action) -> int:
+        """The part of a step before the physics: the action checked and made the HMI command;
+        returns the entries clipped."""
         if self._episode_over:
             raise ResetNeeded("step() called on a finished episode: call reset() first")
-        clipped = self._command(action)
-        self._run_substeps()
+        return self._command(action)
+
+    def _end_step(self, clipped: int):
+        """The part of a step after the physics (``_run_substeps``, or a batch's): what the robot
+        senses, the task, the reward and what the pilot perceives; returns ``step``'s 5-tuple."""
         sums = self._sums
         sim, body, state = self.sim, self.body, self.sim.controller.state
         self._steps += 1
@@ -226,7 +241,7 @@ class TeleopEnv(gym.Env):
     @property
     def F_hmi(self) -> float:
         """The haptic force on the pilot now, N (> 0 pushes them forward)."""
-        return self._F
+        return self._io.F
 
     def hold_action(self, **physical: float) -> np.ndarray:
         """The normalised action that repeats the last command (after a reset: the start pose,
@@ -289,34 +304,39 @@ class TeleopEnv(gym.Env):
         hmi.trigger_right = bool(phys["trigger_right"] > 0.5)
         hmi.trigger_left = bool(phys["trigger_left"] > 0.5)
         self.trigger.update(self._grasped, hmi.grip, hmi.trigger_left)
+        self._io.compensate = self.trigger.on
         return clipped
 
     def _run_substeps(self) -> int:
         """The pilot step's 1 ms substeps, compiled (``teleop_env.loop``): updates the force the
         pilot feels and the step's sums; returns the substeps completed (fewer after a blow-up)."""
-        sim, haptics, ctl = self.sim, self.haptics, self.sim.controller
-        m, d = sim.model, sim.data
-        sums = self._sums
-        sums.array[0] = np.zeros((), sums.dtype)
-        parts = LoopParts(
-            body=self.body.array,
-            hmi=self._hmi.array,
-            mapping=self.mapping.array,
-            robot_state=ctl.state.array,
-            command=sim.command.array,
-            controller=ctl.array,
-            gains=ctl.schedule.table,
-            channel=haptics.array,
-            delay_line=haptics.buffer,
-            sensordata=d.sensordata,
-            ctrl=d.ctrl,
-            sums=sums.array,
-            compensate=self.trigger.on,
-            payload_mass=self.payload_mass,
-        )
-        n = self.n_substeps
-        self._F, done = pilot_step(MJ_STEP, m._address, d._address, d.warning.number, n, parts, self._F)
-        return done
+        m, d = self.sim.model, self.sim.data
+        pilot_step(MJ_STEP, m._address, d._address, d.warning.number, self.n_substeps, self.loop_parts())
+        return self._io.done
+
+    def loop_parts(self) -> LoopParts:
+        """The arrays the compiled loop steps for this episode (``teleop_env.loop``)."""
+        if self._parts is None:
+            sim, haptics, ctl = self.sim, self.haptics, self.sim.controller
+            self._parts = LoopParts(
+                body=self.body.array,
+                hmi=self._hmi.array,
+                mapping=self.mapping.array,
+                robot_state=ctl.state.array,
+                command=sim.command.array,
+                controller=ctl.array,
+                gains=ctl.schedule.table,
+                channel=haptics.array,
+                delay_line=haptics.buffer,
+                sensordata=sim.data.sensordata,
+                ctrl=sim.data.ctrl,
+                sums=self._sums.array,
+                io=self._io.array,
+            )
+        return self._parts
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_parts": None}  # views of this object's arrays: rebuilt from a copy's own
 
     def _update_success(self, t: float, holding: bool) -> bool:
         """Success once the task's condition has held for its ``success_hold`` seconds."""
@@ -383,7 +403,7 @@ class TeleopEnv(gym.Env):
             "phi_2_H": b.phi_2,
             "grip_H": b.grip,
             "lean_at_limit": bool(b.at_limit),
-            "F_hmi": self._F,
+            "F_hmi": self._io.F,
             "theta_R": s.theta_R,
             "theta_R_dot": s.theta_R_dot,
             "xi_R": s.theta_R + s.theta_R_dot / omega_R,

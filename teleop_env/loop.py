@@ -64,11 +64,20 @@ LoopParts = namedtuple(
         "sensordata",  # MuJoCo's data.sensordata
         "ctrl",  # MuJoCo's data.ctrl
         "sums",  # StepSums.array
-        "compensate",  # bool: payload compensation on
-        "payload_mass",  # kg, the object's mass as known before the grasp
+        "io",  # LoopIO.array
     ),
 )
-"""What the loop reads and writes, by name."""
+"""What the loop reads and writes, by name: arrays only, so that an environment builds its parts
+once per episode and a batch of them passes to compiled code as one list."""
+
+
+class LoopIO(Record):
+    """What the environment tells the loop at each pilot step, and the loop answers."""
+
+    F: float = 0.0  # N, the force the pilot feels now (in: at the step's start; out: at its end)
+    compensate: bool = False  # payload compensation on (the trigger)
+    payload_mass: float = 0.0  # kg, the object's mass as known before the grasp
+    done: int = 0  # out: the substeps completed (fewer than asked after a blow-up)
 
 
 @jit
@@ -90,28 +99,43 @@ def tick(parts, F: float, feel: bool, act: bool) -> float:
         step_body(parts.body, parts.hmi, F)
         c = parts.command[0]
         switch(m, parts.hmi[0], s)
-        retarget(m, b, c, parts.compensate, parts.payload_mass)
+        io = parts.io[0]
+        retarget(m, b, c, io.compensate, io.payload_mass)
         locomotion(m, b, s, c)
         control(parts.controller, parts.robot_state, parts.command, parts.gains, parts.sensordata, parts.ctrl)
     return F
 
 
 @numba.njit(cache=True, nogil=True)
-def pilot_step(mj_step, model_ptr: int, data_ptr: int, warnings, n: int, parts, F: float) -> tuple:
+def pilot_step(mj_step, model_ptr: int, data_ptr: int, warnings, n: int, parts) -> None:
     """``n`` substeps of the loop with MuJoCo (``mj_step`` on the model and data at these
     addresses) in between; ``warnings`` is ``data.warning.number``, ``parts`` those of
-    :func:`tick`. Stops early when MuJoCo reports a blow-up (it has then reset the state, and its
-    warning counts with it but for the one that fired: so this expects those counts at 0 when
-    called, as they are in TeleopEnv, where a blow-up ends the episode). Returns (the force the
-    pilot feels now in N, the substeps completed)."""
+    :func:`tick`, whose ``sums`` it zeroes first. Stops early when MuJoCo reports a blow-up (it has
+    then reset the state, and its warning counts with it but for the one that fired: so this
+    expects those counts at 0 when called, as they are in TeleopEnv, where a blow-up ends the
+    episode). Writes the force the pilot feels now (N) and the substeps completed to ``parts.io``."""
+    sums, io = parts.sums[0], parts.io[0]
+    sums.F_peak = sums.F_sq = sums.F_abs = sums.n_limit = sums.n_sat = 0.0
     unstable = _blow_ups(warnings)
-    F = tick(parts, F, False, True)
+    F = tick(parts, io.F, False, True)
+    io.done = n
     for i in range(n):
         mj_step(model_ptr, data_ptr)
         if _blow_ups(warnings) != unstable:
-            return F, i
+            io.done = i
+            break
         F = tick(parts, F, True, i + 1 < n)
-    return F, n
+    io.F = F
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def pilot_steps(mj_step, model_ptrs, data_ptrs, warnings, n: int, parts) -> None:
+    """:func:`pilot_step` for every environment of a batch, spread over numba's threads (one per
+    core): ``model_ptrs`` and ``data_ptrs`` are int64 arrays of addresses, ``warnings`` and
+    ``parts`` numba typed lists, item i of each for environment i. The environments share
+    nothing, so each runs exactly as it would alone."""
+    for i in numba.prange(len(parts)):
+        pilot_step(mj_step, model_ptrs[i], data_ptrs[i], warnings[i], n, parts[i])
 
 
 @jit

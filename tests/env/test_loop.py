@@ -19,7 +19,7 @@ def _python_substeps(u) -> tuple[float, list[float]]:
     -> haptics, every 1 ms. Returns (the force felt at the end, the force felt at every substep)."""
     sim, body, mapping, haptics = u.sim, u.body, u.mapping, u.haptics
     ctl, cmd, m, d = sim.controller, sim.command, sim.model, sim.data
-    F, felt = u._F, []
+    F, felt = u.F_hmi, []
     for _ in range(u.n_substeps):
         body.step(u._hmi, F)
         mapping.command(body, u._hmi, ctl.state, u.trigger.on, u.payload_mass, cmd)
@@ -53,7 +53,7 @@ def test_the_compiled_loop_equals_the_parts_stepped_from_python(env_id: str) -> 
             F, felt = _python_substeps(twin)
             if not twin.mapping.payload_in_setpoint:  # once per pilot step, after the loop, as env.step does
                 twin.contacts.update_carried(twin.dt)
-            assert F == u._F
+            assert F == u.F_hmi
             assert u._log.F_peak[-1] == max(abs(f) for f in felt)  # the step's sums, kept in order
             assert u._log.F_sq[-1] == pytest.approx(sum(f * f for f in felt) / len(felt), rel=1e-12)
             for part in ("body", "mapping", "haptics"):

@@ -1,0 +1,239 @@
+"""Many environments at once: N copies of :class:`~teleop_env.env.TeleopEnv` whose 1 kHz loops run
+together in compiled code, spread over the cores with the GIL released (``loop.pilot_steps``).
+
+``gymnasium.make_vec(ID, num_envs=N)`` builds a :class:`TeleopVectorEnv` (every ID registers it as
+its vector entry point). A pilot step of the batch is: every sub-environment's action checked and
+made its HMI command (Python, per environment); the N physics loops in one compiled call, across
+threads; then every sub-environment's sensing, task and reward (Python), with observations,
+rewards and ``info`` gathered into arrays with numpy. A sub-environment is exactly the single
+environment: the same code, on its own model and data, so with the same seed it gives the same
+numbers bit for bit. ``vectorization_mode="sync"`` or ``"async"`` still builds Gymnasium's own
+vector environments of the same IDs.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+from numba.typed import List
+
+from teleop_env.env import TeleopEnv
+from teleop_env.loop import MJ_STEP, pilot_step, pilot_steps
+
+_SCALAR_TYPES = (float, int, bool)
+
+
+class TeleopVectorEnv(gym.vector.VectorEnv):
+    """``num_envs`` environments of one task and mapping, stepped as a batch.
+
+    ``autoreset_mode`` is Gymnasium's (``NEXT_STEP`` by default, ``SAME_STEP`` or ``DISABLED``), with
+    its meaning and its ``info`` layout: each key an array over the environments, with its mask
+    ``_key``. ``reset(seed=s)`` seeds environment i with s + i. Every other keyword goes to each
+    :class:`TeleopEnv` (parameters, ``payload_mass``, ``render_mode``, ...). ``envs`` are the
+    sub-environments, readable like single ones (``envs[i].episode_metrics()``).
+    """
+
+    metadata: dict[str, Any] = {**TeleopEnv.metadata, "autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
+
+    def __init__(
+        self,
+        task: str = "Carry",
+        mapping: str = "DCM",
+        num_envs: int = 1,
+        *,
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        **kwargs: Any,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            modes = [m.value for m in AutoresetMode]
+            raise ValueError(f"autoreset_mode must be one of {modes}, got {autoreset_mode!r}") from None
+        self.envs = [TeleopEnv(task, mapping, **kwargs) for _ in range(num_envs)]
+        first = self.envs[0]
+        self.num_envs = num_envs
+        self.metadata = {**first.metadata, "autoreset_mode": self.autoreset_mode}
+        self.render_mode = first.render_mode
+        self.single_observation_space = first.observation_space
+        self.single_action_space = first.action_space
+        self.observation_space = batch_space(first.observation_space, num_envs)
+        self.action_space = batch_space(first.action_space, num_envs)
+        self.n_substeps = first.n_substeps
+        self._models = np.array([e.model._address for e in self.envs], dtype=np.int64)
+        self._datas = np.array([e.data._address for e in self.envs], dtype=np.int64)
+        self._warnings = List([e.data.warning.number for e in self.envs])
+        self._parts: List | None = None  # the loops' arrays, one entry per environment
+        self._obs = np.zeros((num_envs, *first.observation_space.shape), dtype=first.observation_space.dtype)
+        self._rewards = np.zeros(num_envs)
+        self._terminated = np.zeros(num_envs, dtype=np.bool_)
+        self._truncated = np.zeros(num_envs, dtype=np.bool_)
+        self._needs_reset = np.ones(num_envs, dtype=np.bool_)  # before the first reset: every one
+
+    # --- Gymnasium's vector API --------------------------------------------------------------
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        seeds = self._seeds(seed)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=np.bool_)
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):
+            raise ValueError(
+                f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}"
+            )
+        elif not mask.any():
+            raise ValueError("options['reset_mask'] resets no environment: give at least one True")
+        infos = [
+            (i, self._reset_one(i, seed=seeds[i], options=options or None)[1]) for i in np.flatnonzero(mask)
+        ]
+        self._terminated[mask] = self._truncated[mask] = False
+        return self._obs.copy(), self._gather(infos)
+
+    def step(self, actions):
+        actions = self._check_actions(actions)
+        mode = self.autoreset_mode
+        resets = np.flatnonzero(self._needs_reset) if mode == AutoresetMode.NEXT_STEP else []
+        if mode != AutoresetMode.NEXT_STEP and self._needs_reset.any():
+            which = np.flatnonzero(self._needs_reset).tolist()
+            raise gym.error.ResetNeeded(
+                f"environments {which} have finished their episodes: reset them "
+                "(options={'reset_mask': ...}) before stepping (autoreset_mode DISABLED)"
+            )
+        infos = {}
+        for i in resets:  # NEXT_STEP: this step resets the finished ones instead of stepping them
+            _, infos[i] = self._reset_one(i)
+            self._rewards[i], self._terminated[i], self._truncated[i] = 0.0, False, False
+        infos.update(self.step_envs(actions, np.setdiff1d(np.arange(self.num_envs), resets)))
+        done = self._terminated | self._truncated
+        finals: dict[str, Any] = {}
+        if mode == AutoresetMode.SAME_STEP and done.any():  # reset now; the ends go in final_*
+            final_obs, final_infos = np.full(self.num_envs, None, dtype=object), []
+            for i in np.flatnonzero(done):
+                final_obs[i] = self._obs[i].copy()
+                final_infos.append((i, infos[i]))
+                _, infos[i] = self._reset_one(i)
+            finals = {"final_obs": final_obs, "_final_obs": done.copy(),
+                      "final_info": self._gather(final_infos), "_final_info": done.copy()}  # fmt: skip
+        else:
+            self._needs_reset = done.copy()
+        info = {**finals, **self._gather(sorted(infos.items()))}
+        return self._obs.copy(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), info
+
+    def render(self) -> tuple | None:
+        """Each sub-environment's frame (``render_mode="rgb_array"``), as a tuple."""
+        return tuple(e.render() for e in self.envs) if self.render_mode else None
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for e in self.envs:
+            e.close()
+
+    # --- the batch ---------------------------------------------------------------------------
+    def step_envs(self, actions: np.ndarray, which: np.ndarray) -> list[tuple[int, dict[str, Any]]]:
+        """Step the environments ``which`` (indices) with their rows of ``actions``, their physics
+        in one compiled call: writes their observations, rewards and end flags into the batch's
+        arrays and returns their ``(index, info)``. No autoreset: the layer that the Gymnasium
+        and stable-baselines3 vector APIs each put on it."""
+        envs = self.envs
+        if len(which) == 0:
+            return []
+        clipped = [envs[i]._begin_step(actions[i]) for i in which]
+        parts = self._loop_parts()
+        if len(which) == 1:  # no threads to start for one
+            i = which[0]
+            pilot_step(MJ_STEP, self._models[i], self._datas[i], self._warnings[i], self.n_substeps, parts[i])
+        elif len(which) == self.num_envs:
+            pilot_steps(MJ_STEP, self._models, self._datas, self._warnings, self.n_substeps, parts)
+        else:
+            sub = List([parts[i] for i in which])
+            warnings = List([self._warnings[i] for i in which])
+            pilot_steps(MJ_STEP, self._models[which], self._datas[which], warnings, self.n_substeps, sub)
+        infos = []
+        for i, c in zip(which, clipped, strict=True):
+            obs, reward, terminated, truncated, info = envs[i]._end_step(c)
+            self._obs[i], self._rewards[i] = obs, reward
+            self._terminated[i], self._truncated[i] = terminated, truncated
+            infos.append((i, info))
+        return infos
+
+    def reset_env(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Reset sub-environment ``i`` alone; returns its observation and info."""
+        obs, info = self._reset_one(i, seed, options)
+        self._terminated[i] = self._truncated[i] = False
+        return obs, info
+
+    # --- helpers -------------------------------------------------------------------------------
+    def _reset_one(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None):
+        env = self.envs[i]
+        obs, info = env.reset(seed=seed, options=options)
+        self._obs[i] = obs
+        self._needs_reset[i] = False
+        if self._parts is not None:  # the reset built new records: the loop must step those
+            self._parts[i] = env.loop_parts()
+        return obs, info
+
+    def _loop_parts(self) -> List:
+        if self._parts is None:
+            self._parts = List([e.loop_parts() for e in self.envs])
+        return self._parts
+
+    def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, int) and not isinstance(seed, bool):
+            return [seed + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"a list of seeds needs one per environment ({self.num_envs}), got {len(seeds)}")
+        return seeds
+
+    def _check_actions(self, actions) -> np.ndarray:
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {np.shape(actions)}")
+        return a
+
+    def _gather(self, infos: list[tuple[int, dict[str, Any]]]) -> dict[str, Any]:
+        """The infos of some environments in Gymnasium's vector layout (what ``_add_info`` makes
+        of them one by one), a key at a time with numpy where every environment has it."""
+        out: dict[str, Any] = {}
+        if not infos:
+            return out
+        n, index = self.num_envs, [i for i, _ in infos]
+        every = len(index) == n  # then index is 0..n-1: infos come sorted
+        if every:
+            all_true = np.ones(n, dtype=np.bool_)
+        for key, value in infos[0][1].items():
+            kind = type(value)
+            try:
+                values = [info[key] for _, info in infos]
+            except KeyError:
+                continue  # not in every environment's info: the general case below
+            if kind in _SCALAR_TYPES and all(type(v) is kind for v in values):
+                if every:
+                    array = np.array(values, dtype=kind)
+                else:
+                    array = np.zeros(n, dtype=kind)
+                    array[index] = values
+            elif kind is dict and all(type(v) is dict for v in values):
+                array = self._gather([(i, v) for i, v in zip(index, values, strict=True)])
+            else:
+                continue
+            if every:
+                mask = all_true.copy()
+            else:
+                mask = np.zeros(n, dtype=np.bool_)
+                mask[index] = True
+            out[key], out[f"_{key}"] = array, mask
+        rest: dict[str, Any] = {}
+        for i, info in infos:
+            left = {k: v for k, v in info.items() if k not in out}
+            if left:
+                self._add_info(rest, left, i)
+        out.update(rest)
+        return out
