@@ -45,13 +45,17 @@ def test_bench_writes_its_report(tmp_path, capsys):
     from teleop_env.apps import bench
 
     out = tmp_path / "bench.json"
-    assert bench.main(["--steps", "10", "--repeats", "1", "--out", str(out), "--no-progress"]) == 0
+    argv = ["--steps", "10", "--repeats", "1", "--ppo-steps", "1", "--out", str(out), "--no-progress"]
+    assert bench.main(argv) == 0
     report = json.loads(out.read_text())
     for mapping in ("Velocity", "DCM", "Manual"):
         r = report["mappings"][mapping]
         assert r["ratio"] == pytest.approx(r["env_us_per_physics_step"] / r["raw_mj_step_us"])
         assert r["real_time_factor"] > 0
-    assert set(report["vector_pilot_steps_per_s"]) == {"1", "2"}
+    batched = report["batched"]
+    assert set(batched["pilot_steps_per_s"]) == set(batched["scaling"]) == {"1", "2", "4", "8"}
+    assert batched["scaling"]["1"] == 1.0 and report["async_2_workers_pilot_steps_per_s"] > 0
+    assert report["ppo"]["timesteps"] >= 4096 and report["ppo"]["steps_per_s"] > 0
     assert set(report["recording"]) == {"state_only", "fpv_96x128", "fpv_96x128_fast"}
     fpv = report["recording"]["fpv_96x128"]
     in_all = fpv["recorded_ms"] - fpv["plain_ms"] + fpv["save_ms_per_frame"]
