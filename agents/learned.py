@@ -209,11 +209,13 @@ class _TqdmCallback(BaseCallback):
 def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None = None,
               n_envs: int = 2, seed: int = 0, env_kwargs: dict | None = None,
               progress: bool = True, command: str | None = None,
-              resume: str | Path | None = None) -> Path:  # fmt: skip
+              resume: str | Path | None = None, curve: tuple[int, int] | None = None) -> Path:  # fmt: skip
     """Train a stable-baselines3 pilot with the task's config; returns the output folder.
     ``command`` (the command line that asked for it) goes into ``meta.json``. ``resume``, a pilot
     folder of the same ID and algorithm, trains that pilot ``steps`` further, with the config, pilot
-    actions, environment arguments and observation statistics it was trained with."""
+    actions, environment arguments and observation statistics it was trained with. ``curve``,
+    (every, episodes), measures the learning curve on benchmark seeds into ``out/curve.json``
+    (:class:`agents.benchmark.BenchmarkCurve`)."""
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
@@ -264,6 +266,13 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
         _SavePilot(out / "checkpoints", meta, every=max(steps // 5, 1000 * n_envs)),
         _TqdmCallback(steps, disable=not progress),
     ])  # fmt: skip
+    if curve is not None:
+        from agents.benchmark import BenchmarkCurve
+
+        every, episodes = curve
+        run = {"env_id": env_id, "algo": algo, "seed": seed}
+        measure = BenchmarkCurve(env_id, env_kwargs, actions_config, every, episodes, out, run)
+        callbacks.callbacks.append(measure)
     eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics
     model.set_logger(_logger(out))
     model.learn(total_timesteps=steps, callback=callbacks, reset_num_timesteps=before is None)

@@ -526,6 +526,11 @@ TeleopEnv.__doc__ = f"""Haptic whole-body teleoperation of SATYRR: the pilot is 
         ``info["episode_metrics"]`` holds the metrics of ``teleop_env.metrics`` at termination
         (call ``env.unwrapped.episode_metrics()`` after a truncation).
 
+    Many at once
+        ``gymnasium.make_vec(ID, num_envs=N)`` steps N of these as one batch, their 1 kHz loops
+        across the cores in one compiled call, each sub-environment exactly this environment
+        (``teleop_env.vector.TeleopVectorEnv``; Gymnasium's autoreset modes and vector ``info``).
+
     Arguments
         task, mapping; payload_mass (kg, or (low, high) drawn per episode), lean_limit_deg,
         auto_trigger (the environment pulls the compensation trigger at a grasp), duration (s),

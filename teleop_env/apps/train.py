@@ -7,6 +7,11 @@ cloning from a LeRobot dataset (``--algo BC --dataset datasets/reference``).
     teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 --out out/bc
     teleop-train --algo BC --dataset datasets/reference --env teleop/BoxLift-DCM-v0 \\
         --dagger-rounds 10 --out out/bc_dagger
+
+Over training seeds, for every mapping (``{mapping}``, ``{task}`` in --env), each run's learning
+curve measured on benchmark seeds, then aggregated (IQM, intervals, figures; agents/benchmark.py):
+
+    teleop-train --env 'teleop/Carry-{mapping}-v0' --seeds 0,1,2,3,4 --workers 2 --out out/learned
 """
 
 from __future__ import annotations
@@ -15,20 +20,41 @@ import argparse
 import json
 import sys
 
+from teleop_env import parallel
+
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="teleop-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
         allow_abbrev=False,
     )  # fmt: skip
-    p.add_argument("--env", required=True, help="environment ID (BC: the episodes to clone)")
+    p.add_argument(
+        "--env", required=True,
+        help="environment ID (BC: the episodes to clone); with --seeds, a comma list of IDs or patterns "
+        "with {task} and {mapping}",
+    )  # fmt: skip
     p.add_argument("--algo", default="PPO", choices=("PPO", "SAC", "BC"), help="(default: %(default)s)")
     p.add_argument("--steps", type=int, help="PPO/SAC: training timesteps (default: the task's config)")
     p.add_argument(
         "--n-envs", type=int, default=2,
-        help="parallel environments (BC: DAgger's episode processes; default: %(default)s)",
+        help="PPO/SAC: environments stepped as one batch across the cores, in this process "
+        "(teleop_env.vector); BC: DAgger's episode processes (default: %(default)s)",
     )  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="training seed (default: %(default)s)")
+    p.add_argument(
+        "--seeds",
+        help="PPO/SAC: train once per seed of this comma list (0,1,2) and per ID of --env, each run in "
+        "OUT/<Task>-<Mapping>/<ALGO>_seed<k> with its learning curve, then aggregate them into OUT",
+    )
+    p.add_argument(
+        "--eval-every", type=int, default=100_000,
+        help="with --seeds: timesteps between learning-curve measurements (default: %(default)s)",
+    )  # fmt: skip
+    p.add_argument(
+        "--eval-episodes", type=int, default=10,
+        help="with --seeds: benchmark-seed episodes per measurement (default: %(default)s)",
+    )  # fmt: skip
+    parallel.add_arguments(p)
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--dataset", help="BC: the LeRobot dataset folder")
     p.add_argument("--epochs", type=int, help="BC: training epochs (default 30)")
@@ -61,11 +87,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     command = " ".join(["teleop-train", *(sys.argv[1:] if argv is None else argv)])
     try:
-        import teleop_env
         from agents.learned import train_bc, train_sb3
 
-        if args.env not in teleop_env.ENV_IDS:
-            raise ValueError(f"--env must be one of {teleop_env.ENV_IDS}, got {args.env!r}")
+        env_ids = expand_ids(args.env)
+        if args.seeds is None:
+            if len(env_ids) > 1:
+                raise ValueError(f"--env {args.env!r} names {len(env_ids)} IDs: train them over --seeds")
+            if args.workers != 1 or args.ray is not None:
+                raise ValueError("--workers and --ray run the runs of --seeds in parallel; give --seeds")
         if args.n_envs < 1 or (args.steps is not None and args.steps < 1):
             raise ValueError("--n-envs and --steps must be positive")
         kwargs = json.loads(args.kwargs) if args.kwargs else {}
@@ -86,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
             if bc_only:
                 raise ValueError(f"{', '.join(bc_only)} is for BC, not {args.algo}")
         if args.algo == "BC":
+            if args.seeds is not None:
+                raise ValueError("--seeds runs PPO/SAC sweeps; train BC once per --seed")
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
             if args.steps is not None:
@@ -101,12 +132,29 @@ def main(argv: list[str] | None = None) -> int:
                     extra["history"] = tuple(int(v) for v in args.history.split(","))
                 except ValueError:
                     raise ValueError(f"--history must be FRAMES,SPACING, got {args.history!r}") from None
-            out = train_bc(args.dataset, args.out, env_id=args.env, seed=args.seed,
+            out = train_bc(args.dataset, args.out, env_id=env_ids[0], seed=args.seed,
                            successful=not args.all_episodes, dagger_rounds=args.dagger_rounds,
                            workers=args.n_envs, env_kwargs=kwargs,
                            progress=not args.no_progress, command=command, **extra)  # fmt: skip
+        elif args.seeds is not None:
+            from agents.benchmark import sweep
+
+            if args.resume:
+                raise ValueError("--resume trains one pilot further; it does not combine with --seeds")
+            if args.eval_every < 1 or args.eval_episodes < 1:
+                raise ValueError("--eval-every and --eval-episodes must be positive")
+            try:
+                seeds = [int(v) for v in args.seeds.split(",")]
+            except ValueError:
+                raise ValueError(f"--seeds must be a comma list of integers, got {args.seeds!r}") from None
+            out = sweep(env_ids, seeds, args.out, algo=args.algo, steps=args.steps,
+                        eval_every=args.eval_every, eval_episodes=args.eval_episodes, n_envs=args.n_envs,
+                        env_kwargs=kwargs, workers=args.workers, ray=args.ray,
+                        progress=not args.no_progress)  # fmt: skip
+            print(f"teleop-train: runs, curves.json, aggregate.md and figures in {out}")
+            return 0
         else:
-            out = train_sb3(args.env, args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
+            out = train_sb3(env_ids[0], args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
                             seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress,
                             command=command, resume=args.resume)  # fmt: skip
     except (ValueError, TypeError, json.JSONDecodeError) as err:
@@ -116,5 +164,21 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def expand_ids(given: str) -> list[str]:
+    """The IDs a --env names: a comma list of IDs or of patterns with ``{task}`` and/or ``{mapping}``."""
+    import teleop_env
+    from teleop_env.mappings import MAPPINGS
+    from teleop_env.tasks import TASKS
+
+    ids: list[str] = []
+    for pattern in given.split(","):
+        try:
+            named = {pattern.format(task=t, mapping=m) for t in TASKS for m in MAPPINGS}
+        except (KeyError, IndexError, ValueError):
+            raise ValueError(f"--env takes {{task}} and {{mapping}} only, got {pattern!r}") from None
+        if not named <= set(teleop_env.ENV_IDS):
+            raise ValueError(
+                f"--env must name IDs of {teleop_env.ENV_IDS} (or patterns of them), got {pattern!r}"
+            )
+        ids += [i for i in teleop_env.ENV_IDS if i in named and i not in ids]
+    return ids

@@ -1,0 +1,177 @@
+"""Aggregates of learned pilots over training seeds, with rliable (Agarwal et al., NeurIPS 2021):
+the interquartile mean (IQM) and mean of the runs' final success with 95 % stratified-bootstrap
+intervals, the probability that one mapping's runs beat another's, and learning curves with IQM
+bands. Each run's score is its success rate on benchmark seeds (``agents.benchmark``).
+
+Written beside the runs: ``aggregate.json`` and ``aggregate.md`` (environment x algorithm: runs,
+IQM [CI], mean [CI], the runs' final successes; then probabilities of improvement between the
+mappings of each task), ``learning_curves.png`` and ``final_success.png``.
+"""
+
+from __future__ import annotations
+
+import json
+from itertools import combinations
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPS = 2000  # bootstrap resamples: intervals stable to about 0.01 at 3-5 runs
+SEED = 0  # the bootstrap's own random state, so that the aggregates are reproducible
+
+
+def _estimates(scores: dict[str, np.ndarray], func) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    from rliable import library as rly
+
+    return rly.get_interval_estimates(scores, func, reps=REPS, random_state=np.random.RandomState(SEED))
+
+
+def _task_and_mapping(env_id: str) -> tuple[str, str]:
+    task, _, mapping = env_id.removeprefix("teleop/").removesuffix("-v0").partition("-")
+    return task, mapping
+
+
+def final_scores(curves: dict[str, Any]) -> dict[str, np.ndarray]:
+    """``"ID algo"`` -> the runs' final success, as rliable's (runs x 1 task) matrix."""
+    return {
+        f"{env_id} {algo}": np.array([[run["success"][-1]] for run in runs.values()])
+        for env_id, by_algo in curves.items()
+        for algo, runs in by_algo.items()
+    }
+
+
+def summary(curves: dict[str, Any]) -> dict[str, Any]:
+    """IQM and mean with intervals per ID and algorithm, and probabilities of improvement between
+    the mappings of a task trained with the same algorithm."""
+    from rliable import metrics
+
+    scores = final_scores(curves)
+    both = lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])  # noqa: E731
+    point, interval = _estimates(scores, both)
+    rows = []
+    for key, x in scores.items():
+        env_id, algo = key.split(" ")
+        rows.append(
+            {
+                "env_id": env_id,
+                "algo": algo,
+                "runs": len(x),
+                "final_success": x[:, 0].tolist(),
+                "iqm": float(point[key][0]),
+                "iqm_ci": interval[key][:, 0].tolist(),
+                "mean": float(point[key][1]),
+                "mean_ci": interval[key][:, 1].tolist(),
+            }
+        )
+    groups: dict[tuple[str, str], list[str]] = {}
+    for key in scores:
+        env_id, algo = key.split(" ")
+        groups.setdefault((_task_and_mapping(env_id)[0], algo), []).append(key)
+    pairs = {
+        f"{x} > {y}": (scores[x], scores[y]) for keys in groups.values() for x, y in combinations(keys, 2)
+    }
+    improvement = []
+    if pairs:
+        p_point, p_interval = _estimates(pairs, metrics.probability_of_improvement)
+        for name in pairs:
+            improvement.append(
+                {"pair": name, "p": float(p_point[name]), "ci": p_interval[name][:, 0].tolist()}
+            )
+    return {
+        "rows": rows,
+        "probability_of_improvement": improvement,
+        "bootstrap": {"reps": REPS, "seed": SEED},
+    }
+
+
+def curve_bands(runs: dict[str, dict[str, list[float]]]) -> dict[str, list[float]]:
+    """The IQM of the runs' success at each step that every run measured, with its interval."""
+    common = sorted(set.intersection(*(set(r["steps"]) for r in runs.values())))
+    at = {s: np.array([[r["success"][r["steps"].index(s)]] for r in runs.values()]) for s in common}
+    from rliable import metrics
+
+    point, interval = _estimates({str(s): x for s, x in at.items()}, metrics.aggregate_iqm)
+    return {
+        "steps": common,
+        "iqm": [float(point[str(s)]) for s in common],
+        "low": [float(interval[str(s)][0]) for s in common],
+        "high": [float(interval[str(s)][1]) for s in common],
+    }
+
+
+def markdown(result: dict[str, Any]) -> str:
+    lines = [
+        "| env | algo | runs | IQM success [95 % CI] | mean success [95 % CI] | final success per run |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in result["rows"]:
+        runs = ", ".join(f"{v:.2f}" for v in r["final_success"])
+        lines.append(
+            f"| {r['env_id']} | {r['algo']} | {r['runs']} | {r['iqm']:.2f} [{r['iqm_ci'][0]:.2f}, "
+            f"{r['iqm_ci'][1]:.2f}] | {r['mean']:.2f} [{r['mean_ci'][0]:.2f}, {r['mean_ci'][1]:.2f}] "
+            f"| {runs} |"
+        )
+    if result["probability_of_improvement"]:
+        lines += ["", "| probability of improvement | P [95 % CI] |", "|---|---|"]
+        for p in result["probability_of_improvement"]:
+            lines.append(f"| {p['pair']} | {p['p']:.2f} [{p['ci'][0]:.2f}, {p['ci'][1]:.2f}] |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(curves: dict[str, Any], result: dict[str, Any], out: Path) -> list[Path]:
+    """``learning_curves.png`` (a panel per task: each ID and algorithm's IQM with its band, the
+    runs faint) and ``final_success.png`` (IQM with its interval per ID and algorithm)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = sorted({_task_and_mapping(e)[0] for e in curves})
+    fig, axes = plt.subplots(1, len(tasks), figsize=(5.5 * len(tasks), 4), squeeze=False)
+    for ax, task in zip(axes[0], tasks, strict=True):
+        for env_id, by_algo in curves.items():
+            if _task_and_mapping(env_id)[0] != task:
+                continue
+            for algo, runs in by_algo.items():
+                band = curve_bands(runs)
+                (line,) = ax.plot(band["steps"], band["iqm"], label=f"{_task_and_mapping(env_id)[1]} {algo}")
+                ax.fill_between(band["steps"], band["low"], band["high"], color=line.get_color(), alpha=0.2)
+                for run in runs.values():
+                    ax.plot(run["steps"], run["success"], color=line.get_color(), alpha=0.25, lw=0.8)
+        ax.set(
+            title=task,
+            xlabel="training timesteps",
+            ylabel="success on benchmark seeds (IQM)",
+            ylim=(-0.03, 1.03),
+        )
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    paths = [out / "learning_curves.png", out / "final_success.png"]
+    fig.savefig(paths[0], dpi=110)
+    plt.close(fig)
+    rows = result["rows"]
+    fig, ax = plt.subplots(figsize=(6, 0.45 * len(rows) + 1.2))
+    y = np.arange(len(rows))
+    iqm = np.array([r["iqm"] for r in rows])
+    err = np.array([[r["iqm"] - r["iqm_ci"][0], r["iqm_ci"][1] - r["iqm"]] for r in rows]).T
+    ax.errorbar(iqm, y, xerr=err, fmt="o", capsize=3)
+    ax.set_yticks(
+        y, [f"{r['env_id'].removeprefix('teleop/')} {r['algo']} ({r['runs']})" for r in rows], fontsize=8
+    )
+    ax.set(xlabel="final success, IQM over training seeds [95 % CI]", xlim=(-0.03, 1.03))
+    ax.invert_yaxis()
+    fig.tight_layout()
+    fig.savefig(paths[1], dpi=110)
+    plt.close(fig)
+    return paths
+
+
+def write(curves: dict[str, Any], out: str | Path) -> dict[str, Any]:
+    """The aggregates of ``curves`` (ID -> algorithm -> seed -> curve) written into ``out``."""
+    out = Path(out)
+    result = summary(curves)
+    (out / "aggregate.json").write_text(json.dumps(result, indent=1))
+    (out / "aggregate.md").write_text(markdown(result))
+    plot(curves, result, out)
+    return result

@@ -1,0 +1,244 @@
+"""Learned pilots as a benchmark: one algorithm, budget and configuration trained over several
+seeds for each environment (``teleop-train --env 'teleop/Carry-{mapping}-v0' --seeds 0,1,2,3,4``),
+each run's learning curve measured on benchmark seeds, and the runs aggregated
+(:mod:`agents.aggregate`).
+
+A run is :func:`agents.learned.train_sb3` with :class:`BenchmarkCurve`: every ``eval_every``
+timesteps (and at 0 and at the end) the policy being trained flies ``eval_episodes`` episodes on
+benchmark seeds 100000, 100001, ... at once, as one batch (``teleop_env.vector``), deterministic,
+with the training's observation statistics: its success rate and mean return go into the run's
+``curve.json``. That evaluation uses no random number the training uses, so a run with it learns
+exactly what it would without. The sweep writes ``curves.json`` (ID -> algorithm -> training
+seed -> steps, success, return) and the aggregates beside the runs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+from tqdm import tqdm
+
+from teleop_env.seeds import benchmark_seeds
+
+CURVE = "curve.json"
+CURVES = "curves.json"
+
+
+def fly_batch(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    actions_config: dict[str, Any] | None,
+    act: Callable[[np.ndarray], np.ndarray],
+    seeds: Sequence[int],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fly one episode per seed, all at once: ``act`` maps a batch of observations to a batch of
+    the pilot's actions (mapped by the pilot actions of ``actions_config``, as in training).
+    Returns (success per episode, return per episode)."""
+    import teleop_env  # noqa: F401  (registers the IDs)
+    from agents.pilot_actions import PilotActions
+    from teleop_env.vector import TeleopVectorEnv
+
+    spec = gym.spec(env_id)
+    vec = TeleopVectorEnv(num_envs=len(seeds), autoreset_mode="Disabled", **{**spec.kwargs, **env_kwargs})
+    try:
+        maps = [PilotActions.from_config(e, actions_config) for e in vec.envs]
+        obs, _ = vec.reset(seed=[int(s) for s in seeds])
+        n = len(seeds)
+        flying, success, returns = np.ones(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros(n)
+        full = np.zeros(vec.action_space.shape)
+        while flying.any():
+            which = np.flatnonzero(flying)
+            actions = act(obs[which])
+            for i, a in zip(which, actions, strict=True):
+                full[i] = a if maps[i] is None else maps[i](a, obs[i])
+            for i, info in vec.step_envs(full, which):
+                returns[i] += vec._rewards[i]
+                if vec._terminated[i] or vec._truncated[i]:
+                    flying[i], success[i] = False, bool(info["is_success"])
+            obs = vec._obs
+        return success, returns
+    finally:
+        vec.close()
+
+
+class BenchmarkCurve(BaseCallback):
+    """Measures the policy being trained on benchmark seeds at fixed timesteps (see the module)
+    and writes the curve to ``out/curve.json`` after each measurement."""
+
+    def __init__(
+        self,
+        env_id: str,
+        env_kwargs: dict[str, Any],
+        actions_config: dict[str, Any] | None,
+        every: int,
+        episodes: int,
+        out: Path,
+        meta: dict[str, Any],
+    ) -> None:
+        super().__init__()
+        if every < 1 or episodes < 1:
+            raise ValueError(f"eval_every and eval_episodes must be positive, got {every} and {episodes}")
+        self.env_id, self.env_kwargs, self.actions_config = env_id, env_kwargs, actions_config
+        self.every, self.seeds, self.out = every, benchmark_seeds(episodes), Path(out)
+        self.curve: dict[str, Any] = {
+            **meta,
+            "eval_seeds": [self.seeds[0], self.seeds[-1]],
+            "steps": [],
+            "success": [],
+            "return": [],
+        }
+        self.last = -math.inf
+
+    def _act(self, obs: np.ndarray) -> np.ndarray:
+        venv = self.model.get_vec_normalize_env()
+        norm = venv.normalize_obs(obs) if venv is not None else obs
+        return self.model.policy.predict(norm, deterministic=True)[0]
+
+    def measure(self) -> None:
+        n = int(self.model.num_timesteps)
+        success, returns = fly_batch(self.env_id, self.env_kwargs, self.actions_config, self._act, self.seeds)
+        for key, value in (
+            ("steps", n),
+            ("success", float(success.mean())),
+            ("return", float(returns.mean())),
+        ):
+            self.curve[key].append(value)
+        self.last = n
+        self.out.mkdir(parents=True, exist_ok=True)
+        tmp = self.out / f".{CURVE}.tmp"
+        tmp.write_text(json.dumps(self.curve, indent=1))
+        os.replace(tmp, self.out / CURVE)
+
+    def _on_training_start(self) -> None:
+        self.measure()
+
+    def _on_step(self) -> bool:
+        if self.model.num_timesteps - self.last >= self.every:
+            self.measure()
+        return True
+
+    def _on_training_end(self) -> None:
+        if self.model.num_timesteps > self.last:
+            self.measure()
+
+
+def run_dir(out: Path, env_id: str, algo: str, seed: int) -> Path:
+    return Path(out) / env_id.removeprefix("teleop/") / f"{algo}_seed{seed}"
+
+
+def _finished(folder: Path, steps: int) -> bool:
+    try:
+        curve = json.loads((folder / CURVE).read_text())
+        return bool(curve["steps"]) and curve["steps"][-1] >= steps and (folder / "meta.json").exists()
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+
+
+def train_run(
+    env_id: str,
+    algo: str,
+    seed: int,
+    steps: int | None,
+    folder: str,
+    eval_every: int,
+    eval_episodes: int,
+    n_envs: int,
+    threads: int,
+    env_kwargs: dict[str, Any],
+) -> str:
+    """One run of a sweep (a worker's job): the pilot and its curve in ``folder``."""
+    import numba
+
+    from agents.learned import default_config, train_sb3
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    steps = int(steps or default_config(env_id, algo).get("total_timesteps", 1_000_000))
+    train_sb3(
+        env_id,
+        folder,
+        algo=algo,
+        steps=steps,
+        n_envs=n_envs,
+        seed=seed,
+        env_kwargs=env_kwargs,
+        progress=False,
+        command=f"teleop-train sweep run: {env_id} {algo} seed {seed}",
+        curve=(eval_every, eval_episodes),
+    )
+    return folder
+
+
+def sweep(
+    env_ids: Sequence[str],
+    seeds: Sequence[int],
+    out: str | Path,
+    *,
+    algo: str = "PPO",
+    steps: int | None = None,
+    eval_every: int = 100_000,
+    eval_episodes: int = 10,
+    n_envs: int = 2,
+    env_kwargs: dict[str, Any] | None = None,
+    workers: int = 1,
+    ray: str | None = None,
+    progress: bool = True,
+) -> Path:
+    """Train ``algo`` on every ID for every training seed (runs already finished in ``out`` are
+    kept), then write ``curves.json`` and the aggregates (:func:`agents.aggregate.write`). Local
+    workers share the cores: each run's batch gets cores / workers threads."""
+    from agents import aggregate
+    from teleop_env import parallel
+
+    out = Path(out)
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"give distinct training seeds, got {list(seeds)}")
+    threads = 1 if ray is not None else max(1, (os.cpu_count() or 1) // workers)
+    jobs = []
+    for env_id in env_ids:
+        for seed in seeds:
+            folder = run_dir(out, env_id, algo, seed)
+            if steps is not None and _finished(folder, steps):
+                tqdm.write(f"teleop-train: {folder} is finished: kept")
+                continue
+            jobs.append(
+                (
+                    env_id,
+                    algo,
+                    int(seed),
+                    steps,
+                    str(folder),
+                    eval_every,
+                    eval_episodes,
+                    n_envs,
+                    threads,
+                    env_kwargs or {},
+                )
+            )
+    for _ in parallel.imap(
+        train_run, jobs, workers=workers, ray=ray, desc="teleop-train runs", progress=progress
+    ):
+        pass
+    curves = collect(out)
+    (out / CURVES).write_text(json.dumps(curves, indent=1))
+    aggregate.write(curves, out)
+    return out
+
+
+def collect(out: str | Path) -> dict[str, dict[str, dict[str, dict[str, list[float]]]]]:
+    """Every run's curve under ``out``: ID -> algorithm -> training seed -> steps, success, return."""
+    curves: dict[str, Any] = {}
+    for file in sorted(Path(out).glob(f"*/*/{CURVE}")):
+        curve = json.loads(file.read_text())
+        entry = {k: curve[k] for k in ("steps", "success", "return")}
+        curves.setdefault(curve["env_id"], {}).setdefault(curve["algo"], {})[str(curve["seed"])] = entry
+    if not curves:
+        raise ValueError(f"no {CURVE} under {out}: no run has measured a curve there")
+    return curves

@@ -1,0 +1,108 @@
+"""Learned pilots over training seeds (agents/benchmark.py, agents/aggregate.py): a two-seed,
+few-step sweep end to end through teleop-train, its curves on benchmark seeds, the aggregates."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from agents import aggregate
+from agents.benchmark import collect, fly_batch
+from teleop_env.apps import train
+
+pytestmark = pytest.mark.slow
+
+
+def test_a_two_seed_sweep_trains_measures_and_aggregates(tmp_path, capsys) -> None:
+    out = tmp_path / "learned"
+    ids = "teleop/Carry-DCM-v0,teleop/Carry-Manual-v0"
+    argv = [
+        "--env",
+        ids,
+        "--seeds",
+        "0,1",
+        "--steps",
+        "2048",
+        "--eval-every",
+        "2048",
+        "--eval-episodes",
+        "2",
+        "--kwargs",
+        '{"duration": 1.0}',
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
+    assert train.main(argv) == 0
+    curves = json.loads((out / "curves.json").read_text())
+    assert set(curves) == set(ids.split(","))
+    for by_algo in curves.values():
+        assert set(by_algo) == {"PPO"} and set(by_algo["PPO"]) == {"0", "1"}
+        for run in by_algo["PPO"].values():
+            assert run["steps"] == [0, 2048]  # before training, and at its end (one 2048-step rollout)
+            assert all(0.0 <= s <= 1.0 for s in run["success"]) and len(run["return"]) == 2
+    assert collect(out) == curves
+    result = json.loads((out / "aggregate.json").read_text())
+    assert len(result["rows"]) == 2 and all(r["runs"] == 2 for r in result["rows"])
+    assert len(result["probability_of_improvement"]) == 1  # the two mappings of Carry
+    for name in ("aggregate.md", "learning_curves.png", "final_success.png"):
+        assert (out / name).stat().st_size > 0
+    meta = json.loads((out / "Carry-DCM-v0" / "PPO_seed1" / "meta.json").read_text())
+    assert meta["seed"] == 1 and meta["total_timesteps"] == 2048  # each run is a pilot folder
+    # Run again: the finished runs are kept, the aggregates rewritten.
+    assert train.main(argv) == 0
+    assert "is finished: kept" in capsys.readouterr().out
+
+
+def test_the_curve_measures_what_a_pilot_flown_alone_scores() -> None:
+    """fly_batch's episodes, flown together, are those of single environments on the same seeds."""
+    import gymnasium as gym
+
+    env = gym.make("teleop/Carry-DCM-v0", duration=2.0)
+    seeds, want = [100000, 100001, 100002], []
+    for seed in seeds:
+        env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            _, reward, terminated, truncated, _ = env.step(np.full(7, 0.1, np.float32))
+            total, done = total + reward, terminated or truncated
+        want.append(total)
+    steady = lambda obs: np.full((len(obs), 7), 0.1, np.float32)  # noqa: E731
+    success, returns = fly_batch(
+        "teleop/Carry-DCM-v0", {"duration": 2.0}, None, steady, [100000, 100001, 100002]
+    )
+    assert returns.tolist() == want and not success.any()
+
+
+def test_aggregates_of_known_scores() -> None:
+    """IQM and mean of known final successes, and a probability of improvement of 1 for runs that
+    all beat the other mapping's."""
+    run = lambda s: {"steps": [0, 10], "success": [0.0, s], "return": [0.0, 1.0]}  # noqa: E731
+    curves = {
+        "teleop/Carry-DCM-v0": {"PPO": {str(k): run(s) for k, s in enumerate([0.9, 1.0, 0.8, 1.0])}},
+        "teleop/Carry-Manual-v0": {"PPO": {str(k): run(s) for k, s in enumerate([0.1, 0.2, 0.0, 0.3])}},
+    }
+    result = aggregate.summary(curves)
+    dcm = next(r for r in result["rows"] if r["env_id"] == "teleop/Carry-DCM-v0")
+    assert dcm["mean"] == pytest.approx(0.925) and dcm["iqm"] == pytest.approx(0.95)
+    assert dcm["iqm_ci"][0] <= dcm["iqm"] <= dcm["iqm_ci"][1]
+    (p,) = result["probability_of_improvement"]
+    assert p["pair"] == "teleop/Carry-DCM-v0 PPO > teleop/Carry-Manual-v0 PPO" and p["p"] == 1.0
+    band = aggregate.curve_bands(curves["teleop/Carry-DCM-v0"]["PPO"])
+    assert band["steps"] == [0, 10] and band["iqm"][1] == pytest.approx(0.95)
+
+
+def test_bad_sweep_requests_fail_in_one_line(tmp_path, capsys) -> None:
+    base = ["--out", str(tmp_path / "x")]
+    assert train.main(["--env", "teleop/Carry-{mapping}-v0", *base]) == 2
+    assert "names 4 IDs: train them over --seeds" in capsys.readouterr().err
+    assert train.main(["--env", "teleop/Carry-DCM-v0", "--seeds", "0,x", *base]) == 2
+    assert "--seeds must be a comma list of integers" in capsys.readouterr().err
+    assert train.main(["--env", "teleop/Carry-{robot}-v0", "--seeds", "0", *base]) == 2
+    assert "{task} and {mapping} only" in capsys.readouterr().err
+    assert train.main(["--env", "teleop/Carry-DCM-v0", "--workers", "2", *base]) == 2
+    assert "give --seeds" in capsys.readouterr().err
+    assert train.main(["--env", "teleop/Carry-DCM-v0", "--seeds", "1,1", *base]) == 2
+    assert "distinct training seeds" in capsys.readouterr().err
