@@ -1,9 +1,10 @@
 """Noise that LeRobot's dependencies print and that says nothing here, kept out of our output.
 
-- torchcodec is installed with LeRobot but cannot load without the system's FFmpeg libraries;
-  LeRobot then logs a ~100-line traceback of the failed load and falls back to PyAV, which is
-  what this project decodes with anyway (``video_backend="pyav"``). :func:`silence_torchcodec`
-  drops exactly that warning; any other warning of LeRobot's passes.
+- torchcodec is installed with LeRobot but cannot load without the shared libraries of a system
+  FFmpeg (``make`` installs Debian's; see the Makefile's ``ffmpeg-libs``). Where they are missing,
+  LeRobot logs a ~100-line traceback of the failed load and falls back to PyAV, which is what this
+  project decodes with anyway (``video_backend="pyav"``). :func:`silence_torchcodec` drops exactly
+  that warning in our processes; any other warning of LeRobot's passes.
 - Writing a video dataset prints the ``datasets`` library's ``Map:`` progress bars and the
   SVT-AV1 encoder's banner (``Svt[info]: ...``) among our own progress bars.
   :func:`quiet_encoders` turns both off (the encoder's errors still print).

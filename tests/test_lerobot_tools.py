@@ -26,7 +26,8 @@ def run(cmd: list[str], tmp: Path) -> str:
 
 def test_train_act_then_evaluate_it_in_our_environment(tmp_path):
     train = tmp_path / "train"
-    # Loading the plugin (any --X.discover_packages_path) keeps torchcodec's failed load quiet.
+    # Loading the plugin (any --X.discover_packages_path) would also keep a failed torchcodec load
+    # quiet where FFmpeg's libraries are missing (`make` installs them).
     printed = run(
         [str(BIN / "lerobot-train"), "--env.discover_packages_path=teleop_env.lerobot_plugin",
          "--dataset.repo_id=local/reference",
