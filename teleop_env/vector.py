@@ -13,6 +13,8 @@ vector environments of the same IDs.
 
 from __future__ import annotations
 
+import functools
+import operator
 from typing import Any
 
 import gymnasium as gym
@@ -24,7 +26,7 @@ from numba.typed import List
 from teleop_env.env import TeleopEnv
 from teleop_env.loop import MJ_STEP, pilot_step, pilot_steps
 
-_SCALAR_TYPES = (float, int, bool)
+_SCALAR_TYPES = (float, int, bool, np.float64, np.int64, np.bool_)  # the array takes the type
 
 
 class TeleopVectorEnv(gym.vector.VectorEnv):
@@ -74,6 +76,7 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         self._terminated = np.zeros(num_envs, dtype=np.bool_)
         self._truncated = np.zeros(num_envs, dtype=np.bool_)
         self._needs_reset = np.ones(num_envs, dtype=np.bool_)  # before the first reset: every one
+        self._everyone = np.arange(num_envs)
 
     # --- Gymnasium's vector API --------------------------------------------------------------
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -109,7 +112,8 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         for i in resets:  # NEXT_STEP: this step resets the finished ones instead of stepping them
             _, infos[i] = self._reset_one(i)
             self._rewards[i], self._terminated[i], self._truncated[i] = 0.0, False, False
-        infos.update(self.step_envs(actions, np.setdiff1d(np.arange(self.num_envs), resets)))
+        stepping = self._everyone if len(resets) == 0 else np.flatnonzero(~self._needs_reset)
+        infos.update(self.step_envs(actions, stepping))
         done = self._terminated | self._truncated
         finals: dict[str, Any] = {}
         if mode == AutoresetMode.SAME_STEP and done.any():  # reset now; the ends go in final_*
@@ -199,41 +203,62 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         return a
 
     def _gather(self, infos: list[tuple[int, dict[str, Any]]]) -> dict[str, Any]:
-        """The infos of some environments in Gymnasium's vector layout (what ``_add_info`` makes
-        of them one by one), a key at a time with numpy where every environment has it."""
+        """The infos of some environments in Gymnasium's vector layout: what ``_add_info`` makes of
+        them one by one, but with the scalar keys that every environment has gathered per type
+        into one array (each key a row of it), and one read-only mask shared by those keys."""
         out: dict[str, Any] = {}
         if not infos:
             return out
         n, index = self.num_envs, [i for i, _ in infos]
-        every = len(index) == n  # then index is 0..n-1: infos come sorted
-        if every:
-            all_true = np.ones(n, dtype=np.bool_)
-        for key, value in infos[0][1].items():
-            kind = type(value)
+        every = len(index) == n  # then in order: no fancy indexing (it costs more than the rest)
+        mask = np.ones(n, dtype=np.bool_) if every else np.isin(np.arange(n), index)
+        mask.flags.writeable = False
+        scalars, dicts = _layout(infos[0][1])
+        for kind, keys, masks, get in scalars:
             try:
-                values = [info[key] for _, info in infos]
+                rows = [get(info) for _, info in infos]
             except KeyError:
-                continue  # not in every environment's info: the general case below
-            if kind in _SCALAR_TYPES and all(type(v) is kind for v in values):
-                if every:
-                    array = np.array(values, dtype=kind)
-                else:
-                    array = np.zeros(n, dtype=kind)
-                    array[index] = values
-            elif kind is dict and all(type(v) is dict for v in values):
-                array = self._gather([(i, v) for i, v in zip(index, values, strict=True)])
-            else:
+                continue  # a key not in every environment's info: the general case below
+            if any(set(map(type, row)) != {kind} for row in rows):
                 continue
+            given = np.array(rows, dtype=kind).T
             if every:
-                mask = all_true.copy()
+                table = np.ascontiguousarray(given)
             else:
-                mask = np.zeros(n, dtype=np.bool_)
-                mask[index] = True
-            out[key], out[f"_{key}"] = array, mask
+                table = np.zeros((len(keys), n), dtype=kind)
+                table[:, index] = given
+            out.update(zip(keys, table, strict=True))
+            out.update(dict.fromkeys(masks, mask))
+        for key in dicts:
+            values = [info.get(key) for _, info in infos]
+            if all(type(v) is dict for v in values):
+                out[key], out[f"_{key}"] = self._gather(list(zip(index, values, strict=True))), mask
         rest: dict[str, Any] = {}
         for i, info in infos:
-            left = {k: v for k, v in info.items() if k not in out}
+            left = info.keys() - out.keys()
             if left:
-                self._add_info(rest, left, i)
+                self._add_info(rest, {k: info[k] for k in left}, i)
         out.update(rest)
         return out
+
+
+@functools.lru_cache(maxsize=64)
+def _layout_of(keys: tuple[str, ...], kinds: tuple[type, ...]):
+    by_kind: dict[type, list[str]] = {}
+    for key, kind in zip(keys, kinds, strict=True):
+        if kind in _SCALAR_TYPES:
+            by_kind.setdefault(kind, []).append(key)
+    scalars = tuple(
+        (kind, tuple(ks), tuple(f"_{k}" for k in ks), _getter(ks)) for kind, ks in by_kind.items()
+    )
+    return scalars, tuple(k for k, kind in zip(keys, kinds, strict=True) if kind is dict)
+
+
+def _getter(keys: list[str]):
+    get = operator.itemgetter(*keys)
+    return get if len(keys) > 1 else lambda info: (get(info),)
+
+
+def _layout(info: dict[str, Any]):
+    """An info's scalar keys grouped by type, each group with a fast getter, and its dict keys."""
+    return _layout_of(tuple(info), tuple(map(type, info.values())))
