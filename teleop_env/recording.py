@@ -96,6 +96,28 @@ def features(env: gym.Env, video: tuple[str, ...] = (), video_size: tuple[int, i
     return feats
 
 
+OBSERVATION_FEATURES = ("observation.state", "observation.environment_state", "observation.robot_joints",
+                        "observation.robot_body", "observation.F_hmi")  # fmt: skip
+"""The ``observation.*`` features of a state-only dataset: what a policy trained on it may read."""
+
+
+def observation_features(env: gym.Env, obs: np.ndarray) -> dict[str, np.ndarray]:
+    """The :data:`OBSERVATION_FEATURES` of the frame whose observation is ``obs``, by their
+    dataset names, from the environment as it is now: what a frame records, and what a LeRobot
+    policy trained on the recording is given when it flies (:mod:`agents.lerobot_pilot`)."""
+    u = env.unwrapped
+    d, ctl = u.sim.data, u.sim.controller
+    s = ctl.state
+    joints = [*d.sensordata[ctl.adr_pos], *d.sensordata[ctl.adr_vel]]
+    return {
+        "observation.state": np.asarray(obs, dtype=np.float32),
+        "observation.environment_state": u.environment_state(),
+        "observation.robot_joints": np.array(joints, dtype=np.float32),
+        "observation.robot_body": np.array([getattr(s, k) for k in ROBOT_BODY], dtype=np.float32),
+        "observation.F_hmi": np.array([u.F_hmi], dtype=np.float32),
+    }
+
+
 def parse_video_size(text: str) -> tuple[int, int]:
     """``"HxW"`` (e.g. ``"96x128"``) as (height, width) pixels."""
     try:
@@ -243,17 +265,10 @@ class EpisodeLogger(gym.Wrapper):
         u = self.env.unwrapped
         sim = u.sim
         d, m = sim.data, sim.model
-        ctl = sim.controller
-        s = ctl.state
         mujoco.mj_getState(m, d, self._state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        joints = [*d.sensordata[ctl.adr_pos], *d.sensordata[ctl.adr_vel]]
         frame = {
-            "observation.state": np.asarray(obs, dtype=np.float32),
+            **observation_features(self.env, obs),
             "action": action,
-            "observation.environment_state": u.environment_state(),
-            "observation.robot_joints": np.array(joints, dtype=np.float32),
-            "observation.robot_body": np.array([getattr(s, k) for k in ROBOT_BODY], dtype=np.float32),
-            "observation.F_hmi": np.array([u.F_hmi], dtype=np.float32),
             "robot_command": np.array(sim.command.array[0].tolist(), dtype=np.float32),
             "mujoco_state": self._state.copy(),
             "task": self.task_text,
