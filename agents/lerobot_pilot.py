@@ -23,7 +23,9 @@ are refused: these pilots fly on state.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -122,8 +124,9 @@ def _check_pipeline(folder: Path, name: str) -> bool:
             raise ValueError(f"{file}: step {i} is not a JSON object")
         registry = step.get("registry_name")
         if registry is None:
-            raise ValueError(f"{file}: step {i} names the class {step.get('class')!r}, which LeRobot would "
-                             "import and call with the step's config; only registered steps load")  # fmt: skip
+            named = step.get("class")
+            raise ValueError(f"{file}: step {i} names the class {named!r}, which LeRobot would import and "
+                             "call with the step's config; only registered steps load")  # fmt: skip
         if registry not in DATA_STEPS:
             raise ValueError(f"{file}: step {i} is {registry!r}, not one of the data-only steps a pilot "
                              f"loads ({', '.join(sorted(DATA_STEPS))})")  # fmt: skip
@@ -147,15 +150,14 @@ def check_folder(path: str | Path) -> dict[str, Any]:
         raise ValueError(f"{path} is not a folder: lerobot: pilots are a pretrained_model folder")
     file = path / CONFIG
     if not file.exists():
-        hint = next((p for p in (path / "checkpoints" / "last" / "pretrained_model", path / "pretrained_model")
-                     if (p / CONFIG).exists()), None)  # fmt: skip
+        places = (path / "checkpoints" / "last" / "pretrained_model", path / "pretrained_model")
+        hint = next((p for p in places if (p / CONFIG).exists()), None)
         also = f" (did you mean lerobot:{hint}?)" if hint else ""
         raise ValueError(f"{file} is missing: {path} is not a LeRobot pretrained_model folder{also}")
     config = _read_json(file)
+    import lerobot.policies  # noqa: F401  (registers the policy types)
     from lerobot import __version__
     from lerobot.configs.policies import PreTrainedConfig
-
-    import lerobot.policies  # noqa: F401  (registers the policy types)
 
     known = sorted(PreTrainedConfig.get_known_choices())
     if config.get("type") not in known:
@@ -172,7 +174,8 @@ def check_folder(path: str | Path) -> dict[str, Any]:
 
 def _stamp(path: Path) -> tuple[tuple[str, int, int], ...]:
     """What identifies the folder's contents (names, sizes, modification times)."""
-    return tuple(sorted((p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in path.iterdir() if p.is_file()))
+    files = (p for p in path.iterdir() if p.is_file())
+    return tuple(sorted((p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in files))
 
 
 @functools.lru_cache(maxsize=4)
@@ -189,15 +192,17 @@ def _load(path: str, stamp: tuple) -> tuple[Any, Any, Any]:
     try:
         config = PreTrainedConfig.from_pretrained(folder)
         config.device = "cpu"
-        policy = get_policy_class(config.type).from_pretrained(folder, config=config, strict=True)
+        with contextlib.redirect_stdout(io.StringIO()):  # LeRobot prints a line per load, in every worker
+            policy = get_policy_class(config.type).from_pretrained(folder, config=config, strict=True)
         cpu = {"device_processor": {"device": "cpu"}}
         pre, post = make_pre_post_processors(
             config, pretrained_path=str(folder), preprocessor_overrides=cpu if device_steps[0] else {},
             postprocessor_overrides=cpu if device_steps[1] else {},
         )  # fmt: skip
-    except Exception as err:  # draccus, safetensors, torch and LeRobot raise many types; all mean: does not load
+    except Exception as err:  # draccus, safetensors, torch and LeRobot raise many types: all mean no load
         first = (str(err).strip().splitlines() or [type(err).__name__])[0]
-        raise ValueError(f"{folder}: LeRobot does not load this policy ({type(err).__name__}: {first})") from None
+        why = f"{type(err).__name__}: {first}"
+        raise ValueError(f"{folder}: LeRobot does not load this policy ({why})") from None
     policy.eval()
     return policy, pre, post
 
@@ -226,7 +231,8 @@ class LeRobotPilot:
             have = tuple(ours[key]["shape"]) if key in ours else None
             if have != tuple(ft.shape):
                 where = env.spec.id if env.spec is not None else "the environment"
-                raise ValueError(f"{self.path}: the policy's {key} has shape {list(ft.shape)}, {where}'s {have}")
+                raise ValueError(f"{self.path}: the policy's {key} has shape {list(ft.shape)}, "
+                                 f"{where}'s {have}")  # fmt: skip
         self.task = task_text(env)
         self.reset()
 
@@ -259,4 +265,3 @@ def describe(path: str | Path) -> dict[str, Any]:
     """The pilot's description for metadata (a recording's sidecar): its folder and policy type."""
     config = json.loads((Path(path) / CONFIG).read_text())
     return {"kind": "lerobot", "path": str(path), "policy_type": config.get("type")}
-
