@@ -108,11 +108,11 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
                 f"environments {which} have finished their episodes: reset them "
                 "(options={'reset_mask': ...}) before stepping (autoreset_mode DISABLED)"
             )
+        stepping = self._everyone if len(resets) == 0 else np.flatnonzero(~self._needs_reset)
         infos = {}
         for i in resets:  # NEXT_STEP: this step resets the finished ones instead of stepping them
             _, infos[i] = self._reset_one(i)
             self._rewards[i], self._terminated[i], self._truncated[i] = 0.0, False, False
-        stepping = self._everyone if len(resets) == 0 else np.flatnonzero(~self._needs_reset)
         infos.update(self.step_envs(actions, stepping))
         done = self._terminated | self._truncated
         finals: dict[str, Any] = {}
