@@ -223,7 +223,7 @@ def sweep(
                 )
             )
     for _ in parallel.imap(
-        train_run, jobs, workers=workers, ray=ray, desc="teleop-train runs", progress=progress
+        train_run, jobs, workers=workers, ray=ray, desc="teleop-train runs", progress=progress, unit="run"
     ):
         pass
     curves = collect(out)

@@ -47,11 +47,11 @@ def check_backend(workers: int = 1, ray: str | None = None) -> None:
 
 
 def imap(fn: Callable[..., Any], jobs: Iterable[tuple], *, workers: int = 1, ray: str | None = None,
-         desc: str = "", progress: bool = True) -> Iterator[Any]:  # fmt: skip
-    """``fn(*job)`` for each job, in order, with a progress bar over the jobs."""
+         desc: str = "", progress: bool = True, unit: str = "episode") -> Iterator[Any]:  # fmt: skip
+    """``fn(*job)`` for each job, in order, with a progress bar over the jobs (counted in ``unit``)."""
     jobs = list(jobs)
     check_backend(workers, ray)
-    bar = tqdm(total=len(jobs), desc=desc, unit="episode", disable=not progress)
+    bar = tqdm(total=len(jobs), desc=desc, unit=unit, disable=not progress)
     if ray is not None:
         results = _ray_imap(fn, jobs, ray, workers)
     elif workers == 1:
