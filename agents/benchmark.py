@@ -32,33 +32,29 @@ CURVE = "curve.json"
 CURVES = "curves.json"
 
 
-def fly_batch(
-    env_id: str,
-    env_kwargs: dict[str, Any],
-    actions_config: dict[str, Any] | None,
-    act: Callable[[np.ndarray], np.ndarray],
-    seeds: Sequence[int],
-) -> tuple[np.ndarray, np.ndarray]:
-    """Fly one episode per seed, all at once: ``act`` maps a batch of observations to a batch of
-    the pilot's actions (mapped by the pilot actions of ``actions_config``, as in training).
-    Returns (success per episode, return per episode)."""
+Act = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""(observations of the environments still flying, their indices) -> their actions."""
+
+
+def fly_batch(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int],
+              pilot_for: Callable[[list[gym.Env]], Act]) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Fly one episode per seed, all at once, one sub-environment per seed: ``pilot_for(envs)``
+    gives the pilot (:data:`Act`) once the environments are reset. Returns (success per episode,
+    return per episode)."""
     import teleop_env  # noqa: F401  (registers the IDs)
-    from agents.pilot_actions import PilotActions
     from teleop_env.vector import TeleopVectorEnv
 
     spec = gym.spec(env_id)
     vec = TeleopVectorEnv(num_envs=len(seeds), autoreset_mode="Disabled", **{**spec.kwargs, **env_kwargs})
     try:
-        maps = [PilotActions.from_config(e, actions_config) for e in vec.envs]
         obs, _ = vec.reset(seed=[int(s) for s in seeds])
+        act = pilot_for(vec.envs)
         n = len(seeds)
         flying, success, returns = np.ones(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros(n)
         full = np.zeros(vec.action_space.shape)
         while flying.any():
             which = np.flatnonzero(flying)
-            actions = act(obs[which])
-            for i, a in zip(which, actions, strict=True):
-                full[i] = a if maps[i] is None else maps[i](a, obs[i])
+            full[which] = act(obs[which], which)
             for i, info in vec.step_envs(full, which):
                 returns[i] += vec._rewards[i]
                 if vec._terminated[i] or vec._truncated[i]:
@@ -67,6 +63,39 @@ def fly_batch(
         return success, returns
     finally:
         vec.close()
+
+
+def policy_pilot(predict: Callable[[np.ndarray], np.ndarray], actions_config: dict[str, Any] | None):
+    """A batched policy (``predict``: observations -> its actions) acting through the pilot
+    actions of ``actions_config`` (as in training), one map per environment, for :func:`fly_batch`."""
+    from agents.pilot_actions import PilotActions
+
+    def pilot_for(envs: list[gym.Env]) -> Act:
+        maps = [PilotActions.from_config(e, actions_config) for e in envs]
+
+        def act(obs: np.ndarray, which: np.ndarray) -> np.ndarray:
+            actions = predict(obs)
+            if maps[0] is None:
+                return actions
+            return np.stack([maps[i](a, o) for i, a, o in zip(which, actions, obs, strict=True)])
+
+        return act
+
+    return pilot_for
+
+
+def folder_pilot(kind: str, path: str | Path, seeds: Sequence[int]):
+    """A pilot folder's pilot (``sb3`` or ``bc``), one per environment, each reset with its seed,
+    for :func:`fly_batch`."""
+    from agents.learned import BCPilot, SB3Pilot
+
+    def pilot_for(envs: list[gym.Env]) -> Act:
+        pilots = [(SB3Pilot if kind == "sb3" else BCPilot)(path, e) for e in envs]
+        for pilot, seed in zip(pilots, seeds, strict=True):
+            pilot.reset(seed)
+        return lambda obs, which: np.stack([pilots[i].act(o) for i, o in zip(which, obs, strict=True)])
+
+    return pilot_for
 
 
 class BenchmarkCurve(BaseCallback):
@@ -104,7 +133,8 @@ class BenchmarkCurve(BaseCallback):
 
     def measure(self) -> None:
         n = int(self.model.num_timesteps)
-        success, returns = fly_batch(self.env_id, self.env_kwargs, self.actions_config, self._act, self.seeds)
+        pilot = policy_pilot(self._act, self.actions_config)
+        success, returns = fly_batch(self.env_id, self.env_kwargs, self.seeds, pilot)
         for key, value in (
             ("steps", n),
             ("success", float(success.mean())),
@@ -112,10 +142,7 @@ class BenchmarkCurve(BaseCallback):
         ):
             self.curve[key].append(value)
         self.last = n
-        self.out.mkdir(parents=True, exist_ok=True)
-        tmp = self.out / f".{CURVE}.tmp"
-        tmp.write_text(json.dumps(self.curve, indent=1))
-        os.replace(tmp, self.out / CURVE)
+        write_curve(self.out, self.curve)
 
     def _on_training_start(self) -> None:
         self.measure()
@@ -130,49 +157,59 @@ class BenchmarkCurve(BaseCallback):
             self.measure()
 
 
+def write_curve(folder: Path, curve: dict[str, Any]) -> None:
+    """``folder/curve.json``, replaced whole (a reader never sees half of it)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{CURVE}.tmp"
+    tmp.write_text(json.dumps(curve, indent=1))
+    os.replace(tmp, folder / CURVE)
+
+
 def run_dir(out: Path, env_id: str, algo: str, seed: int) -> Path:
     return Path(out) / env_id.removeprefix("teleop/") / f"{algo}_seed{seed}"
 
 
-def _finished(folder: Path, steps: int) -> bool:
+def _finished(folder: Path, steps: int | None) -> bool:
+    """Whether the run in ``folder`` measured its curve to ``steps`` (BC: at all) and saved its pilot."""
     try:
         curve = json.loads((folder / CURVE).read_text())
-        return bool(curve["steps"]) and curve["steps"][-1] >= steps and (folder / "meta.json").exists()
+        done = bool(curve["steps"]) and (steps is None or curve["steps"][-1] >= steps)
+        return done and (folder / "meta.json").exists()
     except (OSError, ValueError, KeyError, TypeError):
         return False
 
 
-def train_run(
-    env_id: str,
-    algo: str,
-    seed: int,
-    steps: int | None,
-    folder: str,
-    eval_every: int,
-    eval_episodes: int,
-    n_envs: int,
-    threads: int,
-    env_kwargs: dict[str, Any],
-) -> str:
-    """One run of a sweep (a worker's job): the pilot and its curve in ``folder``."""
+def dataset_of(pattern: str, env_id: str) -> str:
+    """The dataset a BC run of ``env_id`` clones: ``pattern`` with its ``{task}`` and ``{mapping}``."""
+    task, _, mapping = env_id.removeprefix("teleop/").removesuffix("-v0").partition("-")
+    return pattern.format(task=task, mapping=mapping)
+
+
+def train_run(env_id: str, algo: str, seed: int, steps: int | None, folder: str, eval_every: int,
+              eval_episodes: int, n_envs: int, threads: int, env_kwargs: dict[str, Any],
+              dataset: str | None = None) -> str:  # fmt: skip
+    """One run of a sweep (a worker's job): the pilot and its curve in ``folder``. A BC run's
+    curve is one point, the fitted pilot's, at its epochs."""
     import numba
 
-    from agents.learned import default_config, train_sb3
+    from agents.learned import default_config, train_bc, train_sb3
+    from agents.pilot_files import read_meta
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    command = f"teleop-train sweep run: {env_id} {algo} seed {seed}"
+    if algo == "BC":
+        path = train_bc(dataset_of(dataset, env_id), folder, env_id=env_id, seed=seed, env_kwargs=env_kwargs,
+                        workers=n_envs, progress=False, command=command)  # fmt: skip
+        seeds = benchmark_seeds(eval_episodes)
+        success, returns = fly_batch(env_id, env_kwargs, seeds, folder_pilot("bc", path, seeds))
+        epochs = len(read_meta(path, "bc")["epoch_losses"])
+        run = {"env_id": env_id, "algo": algo, "seed": seed, "eval_seeds": [seeds[0], seeds[-1]]}
+        scores = {"success": [float(success.mean())], "return": [float(returns.mean())]}
+        write_curve(Path(folder), {**run, "x": "epochs", "steps": [epochs], **scores})
+        return folder
     steps = int(steps or default_config(env_id, algo).get("total_timesteps", 1_000_000))
-    train_sb3(
-        env_id,
-        folder,
-        algo=algo,
-        steps=steps,
-        n_envs=n_envs,
-        seed=seed,
-        env_kwargs=env_kwargs,
-        progress=False,
-        command=f"teleop-train sweep run: {env_id} {algo} seed {seed}",
-        curve=(eval_every, eval_episodes),
-    )
+    train_sb3(env_id, folder, algo=algo, steps=steps, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
+              progress=False, command=command, curve=(eval_every, eval_episodes))  # fmt: skip
     return folder
 
 
@@ -190,22 +227,26 @@ def sweep(
     workers: int = 1,
     ray: str | None = None,
     progress: bool = True,
+    dataset: str | None = None,
 ) -> Path:
     """Train ``algo`` on every ID for every training seed (runs already finished in ``out`` are
     kept), then write ``curves.json`` and the aggregates (:func:`agents.aggregate.write`). Local
-    workers share the cores: each run's batch gets cores / workers threads."""
+    workers share the cores: each run's batch gets cores / workers threads. BC clones
+    ``dataset`` (``{task}`` and ``{mapping}`` name the ID's own), with ``n_envs`` DAgger workers."""
     from agents import aggregate
     from teleop_env import parallel
 
     out = Path(out)
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"give distinct training seeds, got {list(seeds)}")
+    if (algo == "BC") != (dataset is not None):
+        raise ValueError("BC clones a --dataset; PPO and SAC take none")
     threads = 1 if ray is not None else max(1, (os.cpu_count() or 1) // workers)
     jobs = []
     for env_id in env_ids:
         for seed in seeds:
             folder = run_dir(out, env_id, algo, seed)
-            if steps is not None and _finished(folder, steps):
+            if _finished(folder, steps):
                 tqdm.write(f"teleop-train: {folder} is finished: kept")
                 continue
             jobs.append(
@@ -220,6 +261,7 @@ def sweep(
                     n_envs,
                     threads,
                     env_kwargs or {},
+                    dataset,
                 )
             )
     for _ in parallel.imap(

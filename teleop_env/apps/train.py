@@ -114,9 +114,7 @@ def main(argv: list[str] | None = None) -> int:
             bc_only = [name for name, is_set in given.items() if is_set]
             if bc_only:
                 raise ValueError(f"{', '.join(bc_only)} is for BC, not {args.algo}")
-        if args.algo == "BC":
-            if args.seeds is not None:
-                raise ValueError("--seeds runs PPO/SAC sweeps; train BC once per --seed")
+        if args.algo == "BC" and args.seeds is None:
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
             if args.steps is not None:
@@ -141,6 +139,18 @@ def main(argv: list[str] | None = None) -> int:
 
             if args.resume:
                 raise ValueError("--resume trains one pilot further; it does not combine with --seeds")
+            if args.algo == "BC":
+                if not args.dataset:
+                    raise ValueError("BC over --seeds needs --dataset (which may hold {task}, {mapping})")
+                if args.steps is not None:
+                    raise ValueError("--steps is for PPO/SAC: BC trains for its epochs")
+                options = {"--epochs": args.epochs, "--history": args.history, "--chunk": args.chunk,
+                           "--lean-range-deg": args.lean_range_deg,
+                           "--dagger-rounds": args.dagger_rounds or None,
+                           "--all-episodes": args.all_episodes or None}  # fmt: skip
+                tuned = [name for name, value in options.items() if value is not None]
+                if tuned:
+                    raise ValueError(f"with --seeds, BC trains with its defaults: drop {', '.join(tuned)}")
             if args.eval_every < 1 or args.eval_episodes < 1:
                 raise ValueError("--eval-every and --eval-episodes must be positive")
             try:
@@ -150,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
             out = sweep(env_ids, seeds, args.out, algo=args.algo, steps=args.steps,
                         eval_every=args.eval_every, eval_episodes=args.eval_episodes, n_envs=args.n_envs,
                         env_kwargs=kwargs, workers=args.workers, ray=args.ray,
-                        progress=not args.no_progress)  # fmt: skip
+                        progress=not args.no_progress, dataset=args.dataset)  # fmt: skip
             print(f"teleop-train: runs, curves.json, aggregate.md and figures in {out}")
             return 0
         else:

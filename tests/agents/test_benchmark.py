@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from agents import aggregate
-from agents.benchmark import collect, fly_batch
+from agents.benchmark import collect, fly_batch, folder_pilot, policy_pilot
 from teleop_env.apps import train
 
 pytestmark = pytest.mark.slow
@@ -56,24 +56,34 @@ def test_a_two_seed_sweep_trains_measures_and_aggregates(tmp_path, capsys) -> No
     assert "is finished: kept" in capsys.readouterr().out
 
 
-def test_the_curve_measures_what_a_pilot_flown_alone_scores() -> None:
-    """fly_batch's episodes, flown together, are those of single environments on the same seeds."""
+def test_a_batch_of_episodes_is_the_episodes_flown_alone() -> None:
+    """fly_batch's episodes, flown together, are those of single environments on the same seeds:
+    a zoo pilot, one per environment, as teleop-eval flies it; and a batched policy."""
     import gymnasium as gym
 
-    env = gym.make("teleop/Carry-DCM-v0", duration=2.0)
-    seeds, want = [100000, 100001, 100002], []
+    from agents.learned import SB3Pilot
+
+    zoo, seeds, kwargs = "agents/zoo/ppo_carry_dcm", [100000, 100001, 100002], {"duration": 3.0}
+    env = gym.make("teleop/Carry-DCM-v0", **kwargs)
+    pilot, want = SB3Pilot(zoo, env), []
     for seed in seeds:
-        env.reset(seed=seed)
+        obs, _ = env.reset(seed=seed)
+        pilot.reset(seed)
         total, done = 0.0, False
         while not done:
-            _, reward, terminated, truncated, _ = env.step(np.full(7, 0.1, np.float32))
+            obs, reward, terminated, truncated, _ = env.step(pilot.act(obs))
             total, done = total + reward, terminated or truncated
         want.append(total)
-    steady = lambda obs: np.full((len(obs), 7), 0.1, np.float32)  # noqa: E731
-    success, returns = fly_batch(
-        "teleop/Carry-DCM-v0", {"duration": 2.0}, None, steady, [100000, 100001, 100002]
-    )
-    assert returns.tolist() == want and not success.any()
+    success, returns = fly_batch("teleop/Carry-DCM-v0", kwargs, seeds, folder_pilot("sb3", zoo, seeds))
+    assert returns.tolist() == want and not success.any()  # 3 s: too short to succeed
+    steady = policy_pilot(lambda obs: np.full((len(obs), 7), 0.1, np.float32), None)
+    _, returns = fly_batch("teleop/Carry-DCM-v0", kwargs, seeds[:1], steady)
+    env.reset(seed=seeds[0])
+    total, done = 0.0, False
+    while not done:
+        _, reward, terminated, truncated, _ = env.step(np.full(7, 0.1, np.float32))
+        total, done = total + reward, terminated or truncated
+    assert returns.tolist() == [total]
 
 
 def test_aggregates_of_known_scores() -> None:
@@ -106,3 +116,16 @@ def test_bad_sweep_requests_fail_in_one_line(tmp_path, capsys) -> None:
     assert "give --seeds" in capsys.readouterr().err
     assert train.main(["--env", "teleop/Carry-DCM-v0", "--seeds", "1,1", *base]) == 2
     assert "distinct training seeds" in capsys.readouterr().err
+
+
+def test_bc_over_seeds_clones_each_ids_dataset_and_scores_it(tmp_path) -> None:
+    out = tmp_path / "bc"
+    argv = ["--algo", "BC", "--env", "teleop/Carry-DCM-v0", "--dataset", "datasets/reference",
+            "--seeds", "0,1", "--eval-episodes", "2", "--kwargs", '{"duration": 1.0}', "--out", str(out),
+            "--no-progress"]  # fmt: skip
+    assert train.main(argv) == 0
+    runs = json.loads((out / "curves.json").read_text())["teleop/Carry-DCM-v0"]["BC"]
+    assert set(runs) == {"0", "1"}
+    assert all(r["steps"] == [30] and len(r["success"]) == 1 for r in runs.values())  # 30 epochs
+    assert (out / "Carry-DCM-v0" / "BC_seed1" / "bc.pt").exists()
+    assert train.main([*argv, "--epochs", "3"]) == 2  # a sweep trains every run alike: BC's defaults
