@@ -135,7 +135,9 @@ def plot(curves: dict[str, Any], result: dict[str, Any], out: Path) -> list[Path
                 continue
             for algo, runs in by_algo.items():
                 band = curve_bands(runs)
-                (line,) = ax.plot(band["steps"], band["iqm"], label=f"{_task_and_mapping(env_id)[1]} {algo}")
+                label = f"{_task_and_mapping(env_id)[1]} {algo}"
+                marker = "o" if len(band["steps"]) == 1 else None  # BC: its final pilot only
+                (line,) = ax.plot(band["steps"], band["iqm"], label=label, marker=marker)
                 ax.fill_between(band["steps"], band["low"], band["high"], color=line.get_color(), alpha=0.2)
                 for run in runs.values():
                     ax.plot(run["steps"], run["success"], color=line.get_color(), alpha=0.25, lw=0.8)
