@@ -129,13 +129,14 @@ def pilot_step(mj_step, model_ptr: int, data_ptr: int, warnings, n: int, parts) 
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def pilot_steps(mj_step, model_ptrs, data_ptrs, warnings, n: int, parts) -> None:
-    """:func:`pilot_step` for every environment of a batch, spread over numba's threads (one per
-    core): ``model_ptrs`` and ``data_ptrs`` are int64 arrays of addresses, ``warnings`` and
-    ``parts`` numba typed lists, item i of each for environment i. The environments share
-    nothing, so each runs exactly as it would alone."""
+def pilot_steps(mj_step, model_ptrs, data_ptrs, warnings, n: int, parts, stepping) -> None:
+    """:func:`pilot_step` for the environments of a batch where ``stepping`` (a bool array) is
+    set, spread over numba's threads (one per core): ``model_ptrs`` and ``data_ptrs`` are int64
+    arrays of addresses, ``warnings`` and ``parts`` numba typed lists, item i of each for
+    environment i. The environments share nothing, so each runs exactly as it would alone."""
     for i in numba.prange(len(parts)):
-        pilot_step(mj_step, model_ptrs[i], data_ptrs[i], warnings[i], n, parts[i])
+        if stepping[i]:
+            pilot_step(mj_step, model_ptrs[i], data_ptrs[i], warnings[i], n, parts[i])
 
 
 @jit

@@ -75,7 +75,8 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         self._rewards = np.zeros(num_envs)
         self._terminated = np.zeros(num_envs, dtype=np.bool_)
         self._truncated = np.zeros(num_envs, dtype=np.bool_)
-        self._needs_reset = np.ones(num_envs, dtype=np.bool_)  # before the first reset: every one
+        self._needs_reset = np.zeros(num_envs, dtype=np.bool_)
+        self._started = False  # reset() called
         self._everyone = np.arange(num_envs)
 
     # --- Gymnasium's vector API --------------------------------------------------------------
@@ -96,13 +97,16 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
             (i, self._reset_one(i, seed=seeds[i], options=options or None)[1]) for i in np.flatnonzero(mask)
         ]
         self._terminated[mask] = self._truncated[mask] = False
+        self._started = self._started or bool(mask.all())
         return self._obs.copy(), self._gather(infos)
 
     def step(self, actions):
         actions = self._check_actions(actions)
         mode = self.autoreset_mode
         resets = np.flatnonzero(self._needs_reset) if mode == AutoresetMode.NEXT_STEP else []
-        if mode != AutoresetMode.NEXT_STEP and self._needs_reset.any():
+        if not self._started:
+            raise gym.error.ResetNeeded("step() before reset(): call reset() first")
+        if mode == AutoresetMode.DISABLED and self._needs_reset.any():
             which = np.flatnonzero(self._needs_reset).tolist()
             raise gym.error.ResetNeeded(
                 f"environments {which} have finished their episodes: reset them "
@@ -151,12 +155,10 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         if len(which) == 1:  # no threads to start for one
             i = which[0]
             pilot_step(MJ_STEP, self._models[i], self._datas[i], self._warnings[i], self.n_substeps, parts[i])
-        elif len(which) == self.num_envs:
-            pilot_steps(MJ_STEP, self._models, self._datas, self._warnings, self.n_substeps, parts)
         else:
-            sub = List([parts[i] for i in which])
-            warnings = List([self._warnings[i] for i in which])
-            pilot_steps(MJ_STEP, self._models[which], self._datas[which], warnings, self.n_substeps, sub)
+            stepping = np.zeros(self.num_envs, dtype=np.bool_)
+            stepping[which] = True
+            pilot_steps(MJ_STEP, self._models, self._datas, self._warnings, self.n_substeps, parts, stepping)
         infos = []
         for i, c in zip(which, clipped, strict=True):
             obs, reward, terminated, truncated, info = envs[i]._end_step(c)

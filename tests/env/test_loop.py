@@ -53,7 +53,7 @@ def test_the_compiled_loop_equals_the_parts_stepped_from_python(env_id: str) -> 
             F, felt = _python_substeps(twin)
             if not twin.mapping.payload_in_setpoint:  # once per pilot step, after the loop, as env.step does
                 twin.contacts.update_carried(twin.dt)
-            assert F == u.F_hmi
+            assert u.F_hmi == F
             assert u._log.F_peak[-1] == max(abs(f) for f in felt)  # the step's sums, kept in order
             assert u._log.F_sq[-1] == pytest.approx(sum(f * f for f in felt) / len(felt), rel=1e-12)
             for part in ("body", "mapping", "haptics"):

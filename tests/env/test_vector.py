@@ -41,15 +41,16 @@ def _pair(env_id: str, n: int, mode: AutoresetMode, **kwargs):
     return batched, sync
 
 
-@pytest.mark.parametrize(
-    ("env_id", "mode"),
-    [("teleop/Carry-Velocity-v0", AutoresetMode.NEXT_STEP), ("teleop/Carry-Manual-v0", AutoresetMode.SAME_STEP),
-     ("teleop/Carry-Hybrid-v0", AutoresetMode.NEXT_STEP), ("teleop/BarbellLift-DCM-v0", AutoresetMode.SAME_STEP)],
-)  # fmt: skip
-def test_sub_environments_equal_single_environments_through_autoresets(env_id: str, mode: AutoresetMode) -> None:
+NEXT, SAME = AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP
+CASES = [("teleop/Carry-Velocity-v0", NEXT), ("teleop/Carry-Manual-v0", SAME),
+         ("teleop/Carry-Hybrid-v0", NEXT), ("teleop/BarbellLift-DCM-v0", SAME)]  # fmt: skip
+
+
+@pytest.mark.parametrize(("env_id", "mode"), CASES)
+def test_sub_environments_equal_single_environments_through_autoresets(env_id: str, mode) -> None:
     """Random actions end episodes (falls, drops, and the 1 s time limit; in Carry at different
-    steps in the three sub-environments); every step's observations, rewards, ends and info equal those of
-    Gymnasium's SyncVectorEnv of single environments, bit for bit."""
+    steps in the three sub-environments); every step's observations, rewards, ends and info
+    equal those of Gymnasium's SyncVectorEnv of single environments, bit for bit."""
     batched, sync = _pair(env_id, 3, mode, duration=1.0)
     assert isinstance(batched, TeleopVectorEnv)
     assert batched.metadata["autoreset_mode"] == mode
@@ -104,6 +105,8 @@ def test_bad_arguments_fail_clearly() -> None:
     with pytest.raises(ValueError, match="autoreset_mode must be one of"):
         TeleopVectorEnv(num_envs=1, autoreset_mode="sometimes")
     env = gym.make_vec("teleop/Carry-DCM-v0", num_envs=2)
+    with pytest.raises(gym.error.ResetNeeded, match="call reset"):
+        env.step(np.zeros((2, 7)))
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"actions must have shape \(2, 7\), got \(7,\)"):
         env.step(np.zeros(7))
