@@ -187,7 +187,7 @@ def dataset_of(pattern: str, env_id: str) -> str:
 
 def train_run(env_id: str, algo: str, seed: int, steps: int | None, folder: str, eval_every: int,
               eval_episodes: int, n_envs: int, threads: int, env_kwargs: dict[str, Any],
-              dataset: str | None = None) -> str:  # fmt: skip
+              dataset: str | None = None, one_config: bool = False) -> str:  # fmt: skip
     """One run of a sweep (a worker's job): the pilot and its curve in ``folder``. A BC run's
     curve is one point, the fitted pilot's, at its epochs."""
     import numba
@@ -209,7 +209,8 @@ def train_run(env_id: str, algo: str, seed: int, steps: int | None, folder: str,
         return folder
     steps = int(steps or default_config(env_id, algo).get("total_timesteps", 1_000_000))
     train_sb3(env_id, folder, algo=algo, steps=steps, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
-              progress=False, command=command, curve=(eval_every, eval_episodes))  # fmt: skip
+              progress=False, command=command, curve=(eval_every, eval_episodes),
+              by_mapping=not one_config)  # fmt: skip
     return folder
 
 
@@ -228,11 +229,14 @@ def sweep(
     ray: str | None = None,
     progress: bool = True,
     dataset: str | None = None,
+    one_config: bool = False,
 ) -> Path:
     """Train ``algo`` on every ID for every training seed (runs already finished in ``out`` are
     kept), then write ``curves.json`` and the aggregates (:func:`agents.aggregate.write`). Local
     workers share the cores: each run's batch gets cores / workers threads. BC clones
-    ``dataset`` (``{task}`` and ``{mapping}`` name the ID's own), with ``n_envs`` DAgger workers."""
+    ``dataset`` (``{task}`` and ``{mapping}`` name the ID's own), with ``n_envs`` DAgger workers.
+    ``one_config`` trains every mapping with the task's config without its per-mapping
+    refinements; its runs are labelled ``<ALGO>-one-config``."""
     from agents import aggregate
     from teleop_env import parallel
 
@@ -241,11 +245,15 @@ def sweep(
         raise ValueError(f"give distinct training seeds, got {list(seeds)}")
     if (algo == "BC") != (dataset is not None):
         raise ValueError("BC clones a --dataset; PPO and SAC take none")
+    if one_config and algo == "BC":
+        raise ValueError("one config is for PPO and SAC: BC has no per-mapping config")
     threads = 1 if ray is not None else max(1, (os.cpu_count() or 1) // workers)
     jobs = []
     for env_id in env_ids:
         for seed in seeds:
-            folder = run_dir(out, env_id, algo, seed)
+            from agents.learned import ONE_CONFIG
+
+            folder = run_dir(out, env_id, algo + (ONE_CONFIG if one_config else ""), seed)
             if _finished(folder, steps):
                 tqdm.write(f"teleop-train: {folder} is finished: kept")
                 continue
@@ -262,6 +270,7 @@ def sweep(
                     threads,
                     env_kwargs or {},
                     dataset,
+                    one_config,
                 )
             )
     for _ in parallel.imap(

@@ -36,31 +36,33 @@ from agents.pilot_files import (
 from teleop_env.spaces import ACTION_SIZE
 
 
-def task_config(env_id: str) -> tuple[Path, dict[str, Any]]:
+def task_config(env_id: str, by_mapping: bool = True) -> tuple[Path, dict[str, Any]]:
     """The training configuration shipped with a task (``teleop_env/tasks/configs/<task>.json``),
     the way Isaac Lab ships a training config with each of its IDs, with the entries of the ID's
-    mapping under ``"by_mapping"`` laid over it (an entry holding a dict is merged key by key)."""
+    mapping under ``"by_mapping"`` laid over it (an entry holding a dict is merged key by key)
+    unless ``by_mapping`` is false: then every mapping of the task trains with one config."""
     import teleop_env.tasks
 
     task, mapping = env_id.split("/", 1)[1].split("-")[:2]
     path = Path(teleop_env.tasks.__file__).parent / "configs" / f"{task}.json"
     config = json.loads(path.read_text())
-    for key, value in config.pop("by_mapping", {}).get(mapping, {}).items():
+    refinements = config.pop("by_mapping", {}).get(mapping, {})
+    for key, value in (refinements if by_mapping else {}).items():
         config[key] = {**config.get(key, {}), **value} if isinstance(value, dict) else value
     return path, config
 
 
-def default_config(env_id: str, algo: str) -> dict[str, Any]:
+def default_config(env_id: str, algo: str, by_mapping: bool = True) -> dict[str, Any]:
     """The hyperparameters of ``algo`` in the task's training config."""
-    path, configs = task_config(env_id)
+    path, configs = task_config(env_id, by_mapping)
     if algo not in configs:
         raise ValueError(f"{path} has no config for {algo!r}; it has {sorted(configs)}")
     return configs[algo]
 
 
-def pilot_actions(env_id: str) -> dict[str, Any]:
+def pilot_actions(env_id: str, by_mapping: bool = True) -> dict[str, Any]:
     """What a learned pilot acts with in the task (``agents.pilot_actions``; {}: the HMI command)."""
-    return task_config(env_id)[1].get("pilot_actions", {})
+    return task_config(env_id, by_mapping)[1].get("pilot_actions", {})
 
 
 def _meta(path: Path, **meta: Any) -> None:
@@ -95,6 +97,8 @@ def _make_env(env_id: str, env_kwargs: dict, actions_config: dict[str, Any]):
 
 
 SB3_POLICY = "MlpPolicy"
+ONE_CONFIG = "-one-config"
+"""The suffix of an algorithm's label when it trains every mapping with one config (no ``by_mapping``)."""
 
 
 def _sb3_policy(path: Path, meta: dict[str, Any], observation_space, action_space):
@@ -209,13 +213,15 @@ class _TqdmCallback(BaseCallback):
 def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None = None,
               n_envs: int = 2, seed: int = 0, env_kwargs: dict | None = None,
               progress: bool = True, command: str | None = None,
-              resume: str | Path | None = None, curve: tuple[int, int] | None = None) -> Path:  # fmt: skip
+              resume: str | Path | None = None, curve: tuple[int, int] | None = None,
+              by_mapping: bool = True) -> Path:  # fmt: skip
     """Train a stable-baselines3 pilot with the task's config; returns the output folder.
     ``command`` (the command line that asked for it) goes into ``meta.json``. ``resume``, a pilot
     folder of the same ID and algorithm, trains that pilot ``steps`` further, with the config, pilot
     actions, environment arguments and observation statistics it was trained with. ``curve``,
     (every, episodes), measures the learning curve on benchmark seeds into ``out/curve.json``
-    (:class:`agents.benchmark.BenchmarkCurve`)."""
+    (:class:`agents.benchmark.BenchmarkCurve`). Without ``by_mapping``, the task's config without
+    its per-mapping refinements (one config for every mapping)."""
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
@@ -228,12 +234,12 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
     # A small MLP gains nothing from more threads, and idle torch threads spin on the cores
     # the environment workers need (measured: the workers got a third of a core each).
     torch.set_num_threads(1)
-    config = default_config(env_id, algo)
+    config = default_config(env_id, algo, by_mapping)
     steps = int(steps or config.pop("total_timesteps", 1_000_000))
     config.pop("total_timesteps", None)
     out = Path(out)
     env_kwargs = env_kwargs or {}
-    actions_config = pilot_actions(env_id)
+    actions_config = pilot_actions(env_id, by_mapping)
     before = _resumed(resume, env_id, algo, env_kwargs) if resume else None
     if before:
         config, actions_config, env_kwargs = before["config"], before["pilot_actions"], before["env_kwargs"]
@@ -270,7 +276,7 @@ def train_sb3(env_id: str, out: str | Path, algo: str = "PPO", steps: int | None
         from agents.benchmark import BenchmarkCurve
 
         every, episodes = curve
-        run = {"env_id": env_id, "algo": algo, "seed": seed}
+        run = {"env_id": env_id, "algo": algo if by_mapping else f"{algo}{ONE_CONFIG}", "seed": seed}
         measure = BenchmarkCurve(env_id, env_kwargs, actions_config, every, episodes, out, run)
         callbacks.callbacks.append(measure)
     eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics

@@ -54,6 +54,11 @@ def parser() -> argparse.ArgumentParser:
         "--eval-episodes", type=int, default=10,
         help="with --seeds: benchmark-seed episodes per measurement (default: %(default)s)",
     )  # fmt: skip
+    p.add_argument(
+        "--one-config", action="store_true",
+        help="PPO/SAC: the task's config without its per-mapping refinements (by_mapping), one config for "
+        "every mapping: the headline comparison of a sweep (its runs labelled <ALGO>-one-config)",
+    )  # fmt: skip
     parallel.add_arguments(p)
     p.add_argument("--kwargs", help="JSON of environment keyword arguments")
     p.add_argument("--dataset", help="BC: the LeRobot dataset folder")
@@ -114,6 +119,8 @@ def main(argv: list[str] | None = None) -> int:
             bc_only = [name for name, is_set in given.items() if is_set]
             if bc_only:
                 raise ValueError(f"{', '.join(bc_only)} is for BC, not {args.algo}")
+        if args.algo == "BC" and args.one_config:
+            raise ValueError("--one-config is for PPO/SAC: BC has no per-mapping config")
         if args.algo == "BC" and args.seeds is None:
             if not args.dataset:
                 raise ValueError("--algo BC needs --dataset")
@@ -160,13 +167,14 @@ def main(argv: list[str] | None = None) -> int:
             out = sweep(env_ids, seeds, args.out, algo=args.algo, steps=args.steps,
                         eval_every=args.eval_every, eval_episodes=args.eval_episodes, n_envs=args.n_envs,
                         env_kwargs=kwargs, workers=args.workers, ray=args.ray,
-                        progress=not args.no_progress, dataset=args.dataset)  # fmt: skip
+                        progress=not args.no_progress, dataset=args.dataset,
+                        one_config=args.one_config)  # fmt: skip
             print(f"teleop-train: runs, curves.json, aggregate.md and figures in {out}")
             return 0
         else:
             out = train_sb3(env_ids[0], args.out, algo=args.algo, steps=args.steps, n_envs=args.n_envs,
                             seed=args.seed, env_kwargs=kwargs, progress=not args.no_progress,
-                            command=command, resume=args.resume)  # fmt: skip
+                            command=command, resume=args.resume, by_mapping=not args.one_config)  # fmt: skip
     except (ValueError, TypeError, json.JSONDecodeError) as err:
         print(f"teleop-train: {err}", file=sys.stderr)
         return 2

@@ -129,3 +129,18 @@ def test_bc_over_seeds_clones_each_ids_dataset_and_scores_it(tmp_path) -> None:
     assert all(r["steps"] == [30] and len(r["success"]) == 1 for r in runs.values())  # 30 epochs
     assert (out / "Carry-DCM-v0" / "BC_seed1" / "bc.pt").exists()
     assert train.main([*argv, "--epochs", "3"]) == 2  # a sweep trains every run alike: BC's defaults
+
+
+def test_one_config_trains_every_mapping_without_its_refinements(tmp_path) -> None:
+    """The headline comparison's config: the task's, without "by_mapping" (DCM's +/- 4 deg lean)."""
+    from agents.learned import pilot_actions
+
+    assert pilot_actions("teleop/Carry-DCM-v0")["lean_range_deg"] == 4.0
+    assert "lean_range_deg" not in pilot_actions("teleop/Carry-DCM-v0", by_mapping=False)
+    out = tmp_path / "dcm"
+    argv = ["--env", "teleop/Carry-DCM-v0", "--steps", "2048", "--one-config",
+            "--kwargs", '{"duration": 1.0}', "--out", str(out), "--no-progress"]  # fmt: skip
+    assert train.main(argv) == 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["pilot_actions"] == pilot_actions("teleop/Carry-DCM-v0", by_mapping=False)
+    assert train.main(["--algo", "BC", "--one-config", *argv[:2], "--dataset", "d", "--out", str(out)]) == 2
