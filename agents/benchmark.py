@@ -277,17 +277,23 @@ def sweep(
         train_run, jobs, workers=workers, ray=ray, desc="teleop-train runs", progress=progress, unit="run"
     ):
         pass
-    curves = collect(out)
+    curves = collect(out, steps)
     (out / CURVES).write_text(json.dumps(curves, indent=1))
     aggregate.write(curves, out)
     return out
 
 
-def collect(out: str | Path) -> dict[str, dict[str, dict[str, dict[str, list[float]]]]]:
-    """Every run's curve under ``out``: ID -> algorithm -> training seed -> steps, success, return."""
+def collect(
+    out: str | Path, steps: int | None = None
+) -> dict[str, dict[str, dict[str, dict[str, list[float]]]]]:
+    """Every finished run's curve under ``out``: ID -> algorithm -> training seed -> steps,
+    success, return. With ``steps``, a curve that stops short of it (a run still going, or cut
+    short) is left out, so that every run is scored at the same budget."""
     curves: dict[str, Any] = {}
     for file in sorted(Path(out).glob(f"*/*/{CURVE}")):
         curve = json.loads(file.read_text())
+        if steps is not None and curve.get("x") != "epochs" and curve["steps"][-1] < steps:
+            continue
         entry = {k: curve[k] for k in ("steps", "success", "return")}
         curves.setdefault(curve["env_id"], {}).setdefault(curve["algo"], {})[str(curve["seed"])] = entry
     if not curves:
