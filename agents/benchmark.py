@@ -56,10 +56,10 @@ def fly_batch(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int],
             which = np.flatnonzero(flying)
             full[which] = act(obs[which], which)
             for i, info in vec.step_envs(full, which):
-                returns[i] += vec._rewards[i]
-                if vec._terminated[i] or vec._truncated[i]:
+                returns[i] += vec.rewards[i]
+                if vec.terminated[i] or vec.truncated[i]:
                     flying[i], success[i] = False, bool(info["is_success"])
-            obs = vec._obs
+            obs = vec.observations
         return success, returns
     finally:
         vec.close()
@@ -238,6 +238,7 @@ def sweep(
     ``one_config`` trains every mapping with the task's config without its per-mapping
     refinements; its runs are labelled ``<ALGO>-one-config``."""
     from agents import aggregate
+    from agents.learned import ONE_CONFIG
     from teleop_env import parallel
 
     out = Path(out)
@@ -251,8 +252,6 @@ def sweep(
     jobs = []
     for env_id in env_ids:
         for seed in seeds:
-            from agents.learned import ONE_CONFIG
-
             folder = run_dir(out, env_id, algo + (ONE_CONFIG if one_config else ""), seed)
             if _finished(folder, steps):
                 tqdm.write(f"teleop-train: {folder} is finished: kept")

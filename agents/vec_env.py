@@ -50,7 +50,7 @@ class TeleopSB3VecEnv(VecEnv):
             self._reset(i, self._seeds[i], self._options[i] or None)
         self._reset_seeds()
         self._reset_options()
-        return self.batch._obs.copy()
+        return self.batch.observations.copy()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
@@ -60,19 +60,19 @@ class TeleopSB3VecEnv(VecEnv):
             raise RuntimeError("step_wait() without step_async()")
         batch, actions, self._actions = self.batch, self._actions, None
         if self.pilot_actions[0] is not None:
-            obs = batch._obs
+            obs = batch.observations
             actions = np.stack([pa(a, obs[i]) for i, (pa, a) in enumerate(zip(self.pilot_actions, actions,
                                                                                  strict=True))])  # fmt: skip
-        infos = [info for _, info in batch.step_envs(batch._check_actions(actions), np.arange(self.num_envs))]
-        rewards = batch._rewards.copy()
-        dones = batch._terminated | batch._truncated
+        infos = [info for _, info in batch.step_envs(batch.check_actions(actions), np.arange(self.num_envs))]
+        rewards = batch.rewards.copy()
+        dones = batch.terminated | batch.truncated
         for i in np.flatnonzero(dones):
-            infos[i]["TimeLimit.truncated"] = bool(batch._truncated[i] and not batch._terminated[i])
-            infos[i]["terminal_observation"] = batch._obs[i].copy()
+            infos[i]["TimeLimit.truncated"] = bool(batch.truncated[i] and not batch.terminated[i])
+            infos[i]["terminal_observation"] = batch.observations[i].copy()
             self._reset(i)
         for i in np.flatnonzero(~dones):
             infos[i]["TimeLimit.truncated"] = False
-        return batch._obs.copy(), rewards, dones, infos
+        return batch.observations.copy(), rewards, dones, infos
 
     def _reset(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None) -> None:
         _, self.reset_infos[i] = self.batch.reset_env(i, seed, options)

@@ -71,10 +71,13 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         self._datas = np.array([e.data._address for e in self.envs], dtype=np.int64)
         self._warnings = List([e.data.warning.number for e in self.envs])
         self._parts: List | None = None  # the loops' arrays, one entry per environment
-        self._obs = np.zeros((num_envs, *first.observation_space.shape), dtype=first.observation_space.dtype)
-        self._rewards = np.zeros(num_envs)
-        self._terminated = np.zeros(num_envs, dtype=np.bool_)
-        self._truncated = np.zeros(num_envs, dtype=np.bool_)
+        # The batch's latest values, one row per environment, written by every step and reset (read
+        # them; step() and reset() return copies): what the SB3 adapter and fly_batch step on.
+        space = first.observation_space
+        self.observations = np.zeros((num_envs, *space.shape), dtype=space.dtype)
+        self.rewards = np.zeros(num_envs)
+        self.terminated = np.zeros(num_envs, dtype=np.bool_)
+        self.truncated = np.zeros(num_envs, dtype=np.bool_)
         self._needs_reset = np.zeros(num_envs, dtype=np.bool_)
         self._started = False  # reset() called
         self._everyone = np.arange(num_envs)
@@ -96,12 +99,12 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         infos = [
             (i, self._reset_one(i, seed=seeds[i], options=options or None)[1]) for i in np.flatnonzero(mask)
         ]
-        self._terminated[mask] = self._truncated[mask] = False
+        self.terminated[mask] = self.truncated[mask] = False
         self._started = self._started or bool(mask.all())
-        return self._obs.copy(), self._gather(infos)
+        return self.observations.copy(), self._gather(infos)
 
     def step(self, actions):
-        actions = self._check_actions(actions)
+        actions = self.check_actions(actions)
         mode = self.autoreset_mode
         resets = np.flatnonzero(self._needs_reset) if mode == AutoresetMode.NEXT_STEP else []
         if not self._started:
@@ -116,14 +119,14 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         infos = {}
         for i in resets:  # NEXT_STEP: this step resets the finished ones instead of stepping them
             _, infos[i] = self._reset_one(i)
-            self._rewards[i], self._terminated[i], self._truncated[i] = 0.0, False, False
+            self.rewards[i], self.terminated[i], self.truncated[i] = 0.0, False, False
         infos.update(self.step_envs(actions, stepping))
-        done = self._terminated | self._truncated
+        done = self.terminated | self.truncated
         finals: dict[str, Any] = {}
         if mode == AutoresetMode.SAME_STEP and done.any():  # reset now; the ends go in final_*
             final_obs, final_infos = np.full(self.num_envs, None, dtype=object), []
             for i in np.flatnonzero(done):
-                final_obs[i] = self._obs[i].copy()
+                final_obs[i] = self.observations[i].copy()
                 final_infos.append((i, infos[i]))
                 _, infos[i] = self._reset_one(i)
             finals = {"final_obs": final_obs, "_final_obs": done.copy(),
@@ -131,7 +134,8 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         else:
             self._needs_reset = done.copy()
         info = {**finals, **self._gather(sorted(infos.items()))}
-        return self._obs.copy(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), info
+        ends = self.terminated.copy(), self.truncated.copy()
+        return self.observations.copy(), self.rewards.copy(), *ends, info
 
     def render(self) -> tuple | None:
         """Each sub-environment's frame (``render_mode="rgb_array"``), as a tuple."""
@@ -162,22 +166,22 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
         infos = []
         for i, c in zip(which, clipped, strict=True):
             obs, reward, terminated, truncated, info = envs[i]._end_step(c)
-            self._obs[i], self._rewards[i] = obs, reward
-            self._terminated[i], self._truncated[i] = terminated, truncated
+            self.observations[i], self.rewards[i] = obs, reward
+            self.terminated[i], self.truncated[i] = terminated, truncated
             infos.append((i, info))
         return infos
 
     def reset_env(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None):
         """Reset sub-environment ``i`` alone; returns its observation and info."""
         obs, info = self._reset_one(i, seed, options)
-        self._terminated[i] = self._truncated[i] = False
+        self.terminated[i] = self.truncated[i] = False
         return obs, info
 
     # --- helpers -------------------------------------------------------------------------------
     def _reset_one(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None):
         env = self.envs[i]
         obs, info = env.reset(seed=seed, options=options)
-        self._obs[i] = obs
+        self.observations[i] = obs
         self._needs_reset[i] = False
         if self._parts is not None:  # the reset built new records: the loop must step those
             self._parts[i] = env.loop_parts()
@@ -198,7 +202,8 @@ class TeleopVectorEnv(gym.vector.VectorEnv):
             raise ValueError(f"a list of seeds needs one per environment ({self.num_envs}), got {len(seeds)}")
         return seeds
 
-    def _check_actions(self, actions) -> np.ndarray:
+    def check_actions(self, actions) -> np.ndarray:
+        """The batch of actions as float64, ValueError naming its shape if it is not the batch's."""
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(f"actions must have shape {self.action_space.shape}, got {np.shape(actions)}")
