@@ -185,11 +185,31 @@ def dataset_of(pattern: str, env_id: str) -> str:
     return pattern.format(task=task, mapping=mapping)
 
 
+BC_OPTIONS = ("epochs", "chunk", "history", "lean_range_deg")  # what a BC sweep may set, for every ID
+
+
+def bc_label(options: dict[str, Any]) -> str:
+    """The algorithm label of BC runs with ``options`` (``BC``: its defaults; ``BC-chunk25``, ...),
+    so that runs of different configs never share a folder or a row."""
+    unknown = sorted(set(options) - set(BC_OPTIONS))
+    if unknown:
+        raise ValueError(f"a BC sweep sets {', '.join(BC_OPTIONS)}, not {', '.join(unknown)}")
+    parts = []
+    for key in BC_OPTIONS:
+        if key in options:
+            value = options[key]
+            text = "x".join(map(str, value)) if isinstance(value, (tuple, list)) else f"{value:g}"
+            parts.append(f"-{key.split('_')[0]}{text}")
+    return "BC" + "".join(parts)
+
+
 def train_run(env_id: str, algo: str, seed: int, steps: int | None, folder: str, eval_every: int,
               eval_episodes: int, n_envs: int, threads: int, env_kwargs: dict[str, Any],
-              dataset: str | None = None, one_config: bool = False) -> str:  # fmt: skip
+              dataset: str | None = None, one_config: bool = False,
+              bc_options: dict[str, Any] | None = None) -> str:  # fmt: skip
     """One run of a sweep (a worker's job): the pilot and its curve in ``folder``. A BC run's
-    curve is one point, the fitted pilot's, at its epochs."""
+    curve is one point, the fitted pilot's, at its epochs; ``bc_options`` are
+    :func:`agents.learned.train_bc`'s arguments (its defaults for the others)."""
     import numba
 
     from agents.learned import default_config, train_bc, train_sb3
@@ -199,11 +219,12 @@ def train_run(env_id: str, algo: str, seed: int, steps: int | None, folder: str,
     command = f"teleop-train sweep run: {env_id} {algo} seed {seed}"
     if algo == "BC":
         path = train_bc(dataset_of(dataset, env_id), folder, env_id=env_id, seed=seed, env_kwargs=env_kwargs,
-                        workers=n_envs, progress=False, command=command)  # fmt: skip
+                        workers=n_envs, progress=False, command=command, **(bc_options or {}))  # fmt: skip
         seeds = benchmark_seeds(eval_episodes)
         success, returns = fly_batch(env_id, env_kwargs, seeds, folder_pilot("bc", path, seeds))
         epochs = len(read_meta(path, "bc")["epoch_losses"])
-        run = {"env_id": env_id, "algo": algo, "seed": seed, "eval_seeds": [seeds[0], seeds[-1]]}
+        label = bc_label(bc_options or {})
+        run = {"env_id": env_id, "algo": label, "seed": seed, "eval_seeds": [seeds[0], seeds[-1]]}
         scores = {"success": [float(success.mean())], "return": [float(returns.mean())]}
         write_curve(Path(folder), {**run, "x": "epochs", "steps": [epochs], **scores})
         return folder
@@ -230,13 +251,18 @@ def sweep(
     progress: bool = True,
     dataset: str | None = None,
     one_config: bool = False,
+    bc_options: dict[str, Any] | None = None,
 ) -> Path:
     """Train ``algo`` on every ID for every training seed (runs already finished in ``out`` are
     kept), then write ``curves.json`` and the aggregates (:func:`agents.aggregate.write`). Local
     workers share the cores: each run's batch gets cores / workers threads. BC clones
     ``dataset`` (``{task}`` and ``{mapping}`` name the ID's own), with ``n_envs`` DAgger workers.
-    ``one_config`` trains every mapping with the task's config without its per-mapping
-    refinements; its runs are labelled ``<ALGO>-one-config``."""
+    ``bc_options`` (:data:`BC_OPTIONS`) set BC's config, the same for every ID; the runs are
+    labelled by it (:func:`bc_label`). ``one_config`` trains every mapping with the task's config
+    without its per-mapping refinements; its runs are labelled ``<ALGO>-one-config``. A mapping
+    that has no refinement trains with the same config either way, so its one-config run is a copy
+    of its tuned run of the same seed when that is finished (the training is deterministic: the
+    same weights), and trained otherwise."""
     from agents import aggregate
     from agents.learned import ONE_CONFIG
     from teleop_env import parallel
@@ -248,13 +274,21 @@ def sweep(
         raise ValueError("BC clones a --dataset; PPO and SAC take none")
     if one_config and algo == "BC":
         raise ValueError("one config is for PPO and SAC: BC has no per-mapping config")
+    if bc_options and algo != "BC":
+        raise ValueError(f"{', '.join(bc_options)} is for BC, not {algo}")
+    label = bc_label(bc_options or {}) if algo == "BC" else algo + (ONE_CONFIG if one_config else "")
     threads = 1 if ray is not None else max(1, (os.cpu_count() or 1) // workers)
     jobs = []
     for env_id in env_ids:
         for seed in seeds:
-            folder = run_dir(out, env_id, algo + (ONE_CONFIG if one_config else ""), seed)
+            folder = run_dir(out, env_id, label, seed)
             if _finished(folder, steps):
                 tqdm.write(f"teleop-train: {folder} is finished: kept")
+                continue
+            tuned = run_dir(out, env_id, algo, seed)
+            if one_config and not _refined(env_id, algo) and _finished(tuned, steps):
+                _copy_run(tuned, folder, label)
+                tqdm.write(f"teleop-train: {folder} is {tuned} (no per-mapping refinement): copied")
                 continue
             jobs.append(
                 (
@@ -270,6 +304,7 @@ def sweep(
                     env_kwargs or {},
                     dataset,
                     one_config,
+                    bc_options or {},
                 )
             )
     for _ in parallel.imap(
@@ -280,6 +315,29 @@ def sweep(
     (out / CURVES).write_text(json.dumps(curves, indent=1))
     aggregate.write(curves, out)
     return out
+
+
+def _refined(env_id: str, algo: str) -> bool:
+    """Whether the ID's mapping refines the task's config of ``algo`` or its pilot actions."""
+    from agents.learned import default_config, pilot_actions
+
+    return default_config(env_id, algo) != default_config(env_id, algo, by_mapping=False) or pilot_actions(
+        env_id
+    ) != pilot_actions(env_id, by_mapping=False)
+
+
+def _copy_run(tuned: Path, folder: Path, label: str) -> None:
+    """The one-config run that is ``tuned`` (the same config and seed): its files, its curve
+    relabelled and saying where it came from."""
+    import shutil
+
+    tmp = folder.with_name(f".{folder.name}.tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.copytree(tuned, tmp)
+    curve = json.loads((tmp / CURVE).read_text())
+    write_curve(tmp, {**curve, "algo": label, "copied_from": tuned.name})
+    shutil.rmtree(folder, ignore_errors=True)
+    os.replace(tmp, folder)
 
 
 def collect(

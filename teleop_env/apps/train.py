@@ -128,15 +128,9 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError("--steps is for PPO/SAC: BC trains for --epochs")
             if args.dagger_episodes is not None and not args.dagger_rounds:
                 raise ValueError("--dagger-episodes is for DAgger: give --dagger-rounds too")
-            # Only what was given: train_bc's defaults are the others.
-            given_bc = {"lean_range_deg": args.lean_range_deg, "chunk": args.chunk, "epochs": args.epochs,
-                        "dagger_episodes": args.dagger_episodes}  # fmt: skip
-            extra = {k: v for k, v in given_bc.items() if v is not None}
-            if args.history:
-                try:
-                    extra["history"] = tuple(int(v) for v in args.history.split(","))
-                except ValueError:
-                    raise ValueError(f"--history must be FRAMES,SPACING, got {args.history!r}") from None
+            extra = bc_options(args)
+            if args.dagger_episodes is not None:
+                extra["dagger_episodes"] = args.dagger_episodes
             out = train_bc(args.dataset, args.out, env_id=env_ids[0], seed=args.seed,
                            successful=not args.all_episodes, dagger_rounds=args.dagger_rounds,
                            workers=args.n_envs, env_kwargs=kwargs,
@@ -151,13 +145,13 @@ def main(argv: list[str] | None = None) -> int:
                     raise ValueError("BC over --seeds needs --dataset (which may hold {task}, {mapping})")
                 if args.steps is not None:
                     raise ValueError("--steps is for PPO/SAC: BC trains for its epochs")
-                options = {"--epochs": args.epochs, "--history": args.history, "--chunk": args.chunk,
-                           "--lean-range-deg": args.lean_range_deg,
-                           "--dagger-rounds": args.dagger_rounds or None,
-                           "--all-episodes": args.all_episodes or None}  # fmt: skip
-                tuned = [name for name, value in options.items() if value is not None]
+                given = {"--dagger-rounds": args.dagger_rounds, "--all-episodes": args.all_episodes}
+                tuned = [name for name, value in given.items() if value]
                 if tuned:
-                    raise ValueError(f"with --seeds, BC trains with its defaults: drop {', '.join(tuned)}")
+                    raise ValueError(
+                        f"with --seeds, BC takes --epochs, --history, --chunk and --lean-range-deg: drop "
+                        f"{', '.join(tuned)}"
+                    )
             if args.eval_every < 1 or args.eval_episodes < 1:
                 raise ValueError("--eval-every and --eval-episodes must be positive")
             try:
@@ -168,7 +162,8 @@ def main(argv: list[str] | None = None) -> int:
                         eval_every=args.eval_every, eval_episodes=args.eval_episodes, n_envs=args.n_envs,
                         env_kwargs=kwargs, workers=args.workers, ray=args.ray,
                         progress=not args.no_progress, dataset=args.dataset,
-                        one_config=args.one_config)  # fmt: skip
+                        one_config=args.one_config,
+                        bc_options=bc_options(args) if args.algo == "BC" else None)  # fmt: skip
             print(f"teleop-train: runs, curves.json, aggregate.md and figures in {out}")
             return 0
         else:
@@ -180,6 +175,18 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"teleop-train: pilot written to {out}")
     return 0
+
+
+def bc_options(args: argparse.Namespace) -> dict:
+    """The BC config given on the command line (train_bc's defaults are the others)."""
+    given = {"lean_range_deg": args.lean_range_deg, "chunk": args.chunk, "epochs": args.epochs}
+    options = {k: v for k, v in given.items() if v is not None}
+    if args.history:
+        try:
+            options["history"] = tuple(int(v) for v in args.history.split(","))
+        except ValueError:
+            raise ValueError(f"--history must be FRAMES,SPACING, got {args.history!r}") from None
+    return options
 
 
 def expand_ids(given: str) -> list[str]:

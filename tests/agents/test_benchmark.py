@@ -128,7 +128,28 @@ def test_bc_over_seeds_clones_each_ids_dataset_and_scores_it(tmp_path) -> None:
     assert set(runs) == {"0", "1"}
     assert all(r["steps"] == [30] and len(r["success"]) == 1 for r in runs.values())  # 30 epochs
     assert (out / "Carry-DCM-v0" / "BC_seed1" / "bc.pt").exists()
-    assert train.main([*argv, "--epochs", "3"]) == 2  # a sweep trains every run alike: BC's defaults
+    # A config for every ID alike: its runs are labelled by it, beside the defaults' runs.
+    assert train.main([*argv, "--epochs", "3", "--chunk", "2"]) == 0
+    curves = json.loads((out / "curves.json").read_text())["teleop/Carry-DCM-v0"]
+    assert set(curves) == {"BC", "BC-epochs3-chunk2"} and curves["BC-epochs3-chunk2"]["1"]["steps"] == [3]
+    meta = json.loads((out / "Carry-DCM-v0" / "BC-epochs3-chunk2_seed1" / "meta.json").read_text())
+    assert meta["config"]["chunk"] == 2 and meta["config"]["epochs"] == 3
+    assert train.main([*argv, "--dagger-rounds", "1"]) == 2  # DAgger is not a sweep's
+
+
+def test_a_mapping_without_refinements_has_its_tuned_run_as_its_one_config_run(tmp_path, capsys) -> None:
+    """Velocity's config has no by_mapping entry: its one-config run is the tuned run, copied."""
+    out = tmp_path / "learned"
+    argv = ["--env", "teleop/Carry-Velocity-v0", "--seeds", "0", "--steps", "2048", "--eval-every",
+            "2048", "--eval-episodes", "1", "--kwargs", '{"duration": 1.0}', "--out", str(out),
+            "--no-progress"]  # fmt: skip
+    assert train.main(argv) == 0 and train.main([*argv, "--one-config"]) == 0
+    assert "(no per-mapping refinement): copied" in capsys.readouterr().out
+    runs = json.loads((out / "curves.json").read_text())["teleop/Carry-Velocity-v0"]
+    assert runs["PPO-one-config"] == runs["PPO"]
+    tuned, copied = (out / "Carry-Velocity-v0" / f"{label}_seed0" for label in ("PPO", "PPO-one-config"))
+    assert (copied / "policy.pt").read_bytes() == (tuned / "policy.pt").read_bytes()
+    assert json.loads((copied / "curve.json").read_text())["copied_from"] == "PPO_seed0"
 
 
 def test_one_config_trains_every_mapping_without_its_refinements(tmp_path) -> None:
