@@ -429,16 +429,23 @@ def _demonstrations(dataset: Path, env_id: str | None, successful: bool, lean_ra
         which = "successful episodes" if successful else "episodes"
         raise ValueError(f"{dataset} has no {which} of {env_id}")
     ds = open_dataset(dataset, episodes=episodes)
-    hf = ds.hf_dataset.with_format("numpy")
-    obs = np.stack(hf["observation.state"]).astype(np.float32)
-    act = np.stack(hf["action"]).astype(np.float32)
+    hf = ds.hf_dataset.with_format("arrow")  # whole columns: numpy's format converts row by row
+    obs, act = (_column(hf, name).astype(np.float32) for name in ("observation.state", "action"))
     for feature, x in (("observation.state", obs), ("action", act)):
         _require_finite(dataset, feature, x, ds.meta.features[feature].get("names"))
-    episode = np.asarray(hf["episode_index"])
+    episode = _column(hf, "episode_index")
     if lean_range_deg is not None:
         pilots = {m["episode_index"]: m.get("pilot", {}) for m in meta}
         act[:, 0] = _lean_labels(obs, act, episode, pilots, env_id, lean_range_deg)
     return obs, act, episode, episodes
+
+
+def _column(hf, name: str) -> np.ndarray:
+    """A column of an arrow-formatted dataset as one array (rows x values for a vector feature)."""
+    column = hf[name].combine_chunks()
+    if hasattr(column, "flatten"):  # a list per row
+        return np.asarray(column.flatten().to_numpy(zero_copy_only=False)).reshape(len(column), -1)
+    return column.to_numpy(zero_copy_only=False)
 
 
 def _require_finite(dataset: Path, feature: str, x: np.ndarray, names: list[str] | None) -> None:
