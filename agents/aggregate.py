@@ -32,6 +32,17 @@ def _task_and_mapping(env_id: str) -> tuple[str, str]:
     return task, mapping
 
 
+def _id_order(env_id: str) -> tuple[int, int, str]:
+    """The project's order of tasks and mappings (Carry first, Velocity first)."""
+    from teleop_env.mappings import MAPPINGS
+    from teleop_env.tasks import TASKS
+
+    task, mapping = _task_and_mapping(env_id)
+    tasks, mappings = list(TASKS), list(MAPPINGS)
+    rank = lambda names, name: names.index(name) if name in names else len(names)  # noqa: E731
+    return rank(tasks, task), rank(mappings, mapping), env_id
+
+
 def final_scores(curves: dict[str, Any]) -> dict[str, np.ndarray]:
     """``"ID algo"`` -> the runs' final success, as rliable's (runs x 1 task) matrix."""
     return {
@@ -100,8 +111,31 @@ def curve_bands(runs: dict[str, dict[str, list[float]]]) -> dict[str, list[float
     }
 
 
+def pivot(result: dict[str, Any]) -> list[str]:
+    """The IQM table as task and mapping x algorithm: ``IQM [CI] (runs)`` per cell, ``-`` where
+    an algorithm has no runs on the ID."""
+    algos = sorted({r["algo"] for r in result["rows"]})
+    cells = {(r["env_id"], r["algo"]): r for r in result["rows"]}
+    order = sorted({r["env_id"] for r in result["rows"]}, key=_id_order)
+    lines = [
+        "| task | mapping | " + " | ".join(f"{a} IQM [95 % CI] (runs)" for a in algos) + " |",
+        "|---|---|" + "---|" * len(algos),
+    ]
+    for env_id in order:
+        row = [
+            f"{c['iqm']:.2f} [{c['iqm_ci'][0]:.2f}, {c['iqm_ci'][1]:.2f}] ({c['runs']})"
+            if (c := cells.get((env_id, a)))
+            else "-"
+            for a in algos
+        ]
+        lines.append("| " + " | ".join([*_task_and_mapping(env_id), *row]) + " |")
+    return lines
+
+
 def markdown(result: dict[str, Any]) -> str:
     lines = [
+        *pivot(result),
+        "",
         "| env | algo | runs | IQM success [95 % CI] | mean success [95 % CI] | final success per run |",
         "|---|---|---|---|---|---|",
     ]
@@ -120,34 +154,42 @@ def markdown(result: dict[str, Any]) -> str:
 
 
 def plot(curves: dict[str, Any], result: dict[str, Any], out: Path) -> list[Path]:
-    """``learning_curves.png`` (a panel per task: each ID and algorithm's IQM with its band, the
-    runs faint) and ``final_success.png`` (IQM with its interval per ID and algorithm)."""
+    """``learning_curves.png`` (a panel per task and algorithm with learning curves: each
+    mapping's IQM with its band, the runs faint; BC's one-point curves are in the other figure
+    only) and ``final_success.png`` (IQM with its
+    interval per ID and algorithm)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    tasks = sorted({_task_and_mapping(e)[0] for e in curves})
-    fig, axes = plt.subplots(1, len(tasks), figsize=(5.5 * len(tasks), 4), squeeze=False)
-    for ax, task in zip(axes[0], tasks, strict=True):
-        for env_id, by_algo in curves.items():
-            if _task_and_mapping(env_id)[0] != task:
+    learning = {
+        (env_id, algo): runs
+        for env_id, by_algo in curves.items()
+        for algo, runs in by_algo.items()
+        if any(len(r["steps"]) > 1 for r in runs.values())
+    }
+    panels = sorted({(_task_and_mapping(e)[0], a) for e, a in learning}) or [("none", "")]
+    mappings = sorted({_task_and_mapping(e)[1] for e in curves})
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4), squeeze=False)
+    for ax, (task, algo) in zip(axes[0], panels, strict=True):
+        for (env_id, run_algo), runs in learning.items():
+            if (_task_and_mapping(env_id)[0], run_algo) != (task, algo):
                 continue
-            for algo, runs in by_algo.items():
-                band = curve_bands(runs)
-                label = f"{_task_and_mapping(env_id)[1]} {algo}"
-                marker = "o" if len(band["steps"]) == 1 else None  # BC: its final pilot only
-                (line,) = ax.plot(band["steps"], band["iqm"], label=label, marker=marker)
-                ax.fill_between(band["steps"], band["low"], band["high"], color=line.get_color(), alpha=0.2)
-                for run in runs.values():
-                    ax.plot(run["steps"], run["success"], color=line.get_color(), alpha=0.25, lw=0.8)
+            mapping = _task_and_mapping(env_id)[1]
+            color, band = f"C{mappings.index(mapping)}", curve_bands(runs)
+            ax.plot(band["steps"], band["iqm"], color=color, label=f"{mapping} ({len(runs)} runs)")
+            ax.fill_between(band["steps"], band["low"], band["high"], color=color, alpha=0.15)
+            for run in runs.values():
+                ax.plot(run["steps"], run["success"], color=color, alpha=0.25, lw=0.8)
         ax.set(
-            title=task,
+            title=f"{task} {algo}" if learning else "no learning curves (one-point runs: final_success.png)",
             xlabel="training timesteps",
             ylabel="success on benchmark seeds (IQM)",
             ylim=(-0.03, 1.03),
         )
-        ax.legend(fontsize=8)
+        if learning:
+            ax.legend(fontsize=8)
     fig.tight_layout()
     paths = [out / "learning_curves.png", out / "final_success.png"]
     fig.savefig(paths[0], dpi=110)

@@ -102,6 +102,12 @@ def test_aggregates_of_known_scores() -> None:
     assert p["pair"] == "teleop/Carry-DCM-v0 PPO > teleop/Carry-Manual-v0 PPO" and p["p"] == 1.0
     band = aggregate.curve_bands(curves["teleop/Carry-DCM-v0"]["PPO"])
     assert band["steps"] == [0, 10] and band["iqm"][1] == pytest.approx(0.95)
+    # The mapping x algorithm table: Carry before BoxLift, Velocity before DCM, "-" for no runs.
+    curves["teleop/BoxLift-DCM-v0"] = {"BC": {"0": {"steps": [30], "success": [0.5], "return": [1.0]}}}
+    table = aggregate.markdown(aggregate.summary(curves)).splitlines()
+    assert table[0] == "| task | mapping | BC IQM [95 % CI] (runs) | PPO IQM [95 % CI] (runs) |"
+    assert table[2].startswith("| Carry | DCM | - | 0.95 [") and table[2].endswith("] (4) |")
+    assert table[4] == "| BoxLift | DCM | 0.50 [0.50, 0.50] (1) | - |"
 
 
 def test_bad_sweep_requests_fail_in_one_line(tmp_path, capsys) -> None:
