@@ -22,9 +22,22 @@ SEED = 0  # the bootstrap's own random state, so that the aggregates are reprodu
 
 
 def _estimates(scores: dict[str, np.ndarray], func) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Point estimates and intervals per key, each key's bootstrap drawn afresh from ``SEED``: the
+    same scores give the same interval, whatever else joins the aggregate. rliable's stratified
+    bootstrap draws its resamples from numpy's global generator, not from its ``random_state``,
+    so that generator is seeded here and given back as it was."""
     from rliable import library as rly
 
-    return rly.get_interval_estimates(scores, func, reps=REPS, random_state=np.random.RandomState(SEED))
+    point, interval, state = {}, {}, np.random.get_state()
+    try:
+        for key, x in scores.items():
+            np.random.seed(SEED)
+            rs = np.random.RandomState(SEED)
+            p, i = rly.get_interval_estimates({key: x}, func, reps=REPS, random_state=rs)
+            point[key], interval[key] = p[key], i[key]
+    finally:
+        np.random.set_state(state)
+    return point, interval
 
 
 def _task_and_mapping(env_id: str) -> tuple[str, str]:

@@ -110,6 +110,19 @@ def test_aggregates_of_known_scores() -> None:
     assert table[4] == "| BoxLift | DCM | 0.50 [0.50, 0.50] (1) | - |"
 
 
+def test_an_interval_stays_when_other_runs_join_the_aggregate() -> None:
+    """The same runs get the same intervals: alone or beside others, and numpy's global generator
+    (which rliable's bootstrap draws from) is left as it was."""
+    before = np.random.get_state()[1].copy()
+    success = np.random.default_rng(0).uniform(size=12).round(2)
+    runs = {str(k): {"steps": [10], "success": [float(s)], "return": [0.0]} for k, s in enumerate(success)}
+    alone = aggregate.summary({"teleop/Carry-DCM-v0": {"PPO": runs}})["rows"]
+    other = {"BC": {"0": {"steps": [30], "success": [0.5], "return": [1.0]}}}
+    joined = aggregate.summary({"teleop/BoxLift-DCM-v0": other, "teleop/Carry-DCM-v0": {"PPO": runs}})["rows"]
+    assert alone[0] == next(r for r in joined if r["env_id"] == "teleop/Carry-DCM-v0")
+    assert (np.random.get_state()[1] == before).all()
+
+
 def test_bad_sweep_requests_fail_in_one_line(tmp_path, capsys) -> None:
     base = ["--out", str(tmp_path / "x")]
     assert train.main(["--env", "teleop/Carry-{mapping}-v0", *base]) == 2
