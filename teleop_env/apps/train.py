@@ -11,7 +11,9 @@ cloning from a LeRobot dataset (``--algo BC --dataset datasets/reference``).
 Over training seeds, for every mapping (``{mapping}``, ``{task}`` in --env), each run's learning
 curve measured on benchmark seeds, then aggregated (IQM, intervals, figures; agents/benchmark.py):
 
-    teleop-train --env 'teleop/Carry-{mapping}-v0' --seeds 0,1,2,3,4 --workers 2 --out out/learned
+    teleop-train --env 'teleop/Carry-{mapping}-v0' --seeds 0,1,2,3,4 [--one-config] --out out/learned
+    teleop-train --algo BC --env 'teleop/{task}-{mapping}-v0' --dataset 'datasets/noisy/{task}-{mapping}' \\
+        --seeds 0,1,2 --chunk 25 --out out/learned
 """
 
 from __future__ import annotations
@@ -43,8 +45,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="training seed (default: %(default)s)")
     p.add_argument(
         "--seeds",
-        help="PPO/SAC: train once per seed of this comma list (0,1,2) and per ID of --env, each run in "
-        "OUT/<Task>-<Mapping>/<ALGO>_seed<k> with its learning curve, then aggregate them into OUT",
+        help="train once per seed of this comma list (0,1,2) and per ID of --env, each run in "
+        "OUT/<Task>-<Mapping>/<LABEL>_seed<k> with its learning curve, then aggregate them into OUT "
+        "(BC: the same --epochs, --chunk, --history, --lean-range-deg for every ID, in the label)",
     )
     p.add_argument(
         "--eval-every", type=int, default=100_000,
