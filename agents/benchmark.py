@@ -286,7 +286,8 @@ def sweep(
                 tqdm.write(f"teleop-train: {folder} is finished: kept")
                 continue
             tuned = run_dir(out, env_id, algo, seed)
-            if one_config and not _refined(env_id, algo) and _finished(tuned, steps):
+            same = one_config and not _refined(env_id, algo)
+            if same and _same_run(tuned, steps, env_kwargs, eval_episodes):
                 _copy_run(tuned, folder, label)
                 tqdm.write(f"teleop-train: {folder} is {tuned} (no per-mapping refinement): copied")
                 continue
@@ -324,6 +325,17 @@ def _refined(env_id: str, algo: str) -> bool:
     return default_config(env_id, algo) != default_config(env_id, algo, by_mapping=False) or pilot_actions(
         env_id
     ) != pilot_actions(env_id, by_mapping=False)
+
+
+def _same_run(folder: Path, steps: int | None, env_kwargs: dict[str, Any] | None, eval_episodes: int) -> bool:
+    """Whether ``folder`` holds a finished run with these environment arguments, measured on
+    the same benchmark seeds."""
+    if not _finished(folder, steps):
+        return False
+    meta, curve = (json.loads((folder / name).read_text()) for name in ("meta.json", CURVE))
+    seeds = benchmark_seeds(eval_episodes)
+    measured = curve.get("eval_seeds") == [seeds[0], seeds[-1]]
+    return measured and meta.get("env_kwargs", {}) == (env_kwargs or {})
 
 
 def _copy_run(tuned: Path, folder: Path, label: str) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from agents import aggregate
-from agents.benchmark import collect, fly_batch, folder_pilot, policy_pilot
+from agents.benchmark import _same_run, collect, fly_batch, folder_pilot, policy_pilot
 from teleop_env.apps import train
 
 pytestmark = pytest.mark.slow
@@ -169,6 +169,10 @@ def test_a_mapping_without_refinements_has_its_tuned_run_as_its_one_config_run(t
     tuned, copied = (out / "Carry-Velocity-v0" / f"{label}_seed0" for label in ("PPO", "PPO-one-config"))
     assert (copied / "policy.pt").read_bytes() == (tuned / "policy.pt").read_bytes()
     assert json.loads((copied / "curve.json").read_text())["copied_from"] == "PPO_seed0"
+    # Only a run of the same environment, measured on the same benchmark seeds, is copied.
+    assert _same_run(tuned, 2048, {"duration": 1.0}, 1)
+    assert not _same_run(tuned, 2048, {"duration": 2.0}, 1)
+    assert not _same_run(tuned, 2048, {"duration": 1.0}, 2)
 
 
 def test_one_config_trains_every_mapping_without_its_refinements(tmp_path) -> None:
