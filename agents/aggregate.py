@@ -182,7 +182,8 @@ def plot(curves: dict[str, Any], result: dict[str, Any], out: Path) -> list[Path
         for algo, runs in by_algo.items()
         if any(len(r["steps"]) > 1 for r in runs.values())
     }
-    panels = sorted({(_task_and_mapping(e)[0], a) for e, a in learning}) or [("none", "")]
+    panels = sorted({(*_id_order(e)[:1], _task_and_mapping(e)[0], a) for e, a in learning})
+    panels = [(task, algo) for _, task, algo in panels] or [("none", "")]
     mappings = sorted({_task_and_mapping(e)[1] for e in curves})
     fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4), squeeze=False)
     for ax, (task, algo) in zip(axes[0], panels, strict=True):
