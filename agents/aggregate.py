@@ -24,16 +24,15 @@ SEED = 0  # the bootstrap's own random state, so that the aggregates are reprodu
 def _estimates(scores: dict[str, np.ndarray], func) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Point estimates and intervals per key, each key's bootstrap drawn afresh from ``SEED``: the
     same scores give the same interval, whatever else joins the aggregate. rliable's stratified
-    bootstrap draws its resamples from numpy's global generator, not from its ``random_state``,
-    so that generator is seeded here and given back as it was."""
+    bootstrap draws its resamples from numpy's global generator (its ``random_state`` is not
+    used), so that generator is seeded here and given back as it was."""
     from rliable import library as rly
 
     point, interval, state = {}, {}, np.random.get_state()
     try:
         for key, x in scores.items():
             np.random.seed(SEED)
-            rs = np.random.RandomState(SEED)
-            p, i = rly.get_interval_estimates({key: x}, func, reps=REPS, random_state=rs)
+            p, i = rly.get_interval_estimates({key: x}, func, reps=REPS)
             point[key], interval[key] = p[key], i[key]
     finally:
         np.random.set_state(state)
@@ -182,8 +181,8 @@ def plot(curves: dict[str, Any], result: dict[str, Any], out: Path) -> list[Path
         for algo, runs in by_algo.items()
         if any(len(r["steps"]) > 1 for r in runs.values())
     }
-    panels = sorted({(*_id_order(e)[:1], _task_and_mapping(e)[0], a) for e, a in learning})
-    panels = [(task, algo) for _, task, algo in panels] or [("none", "")]
+    ranked = sorted({(_id_order(e)[0], _task_and_mapping(e)[0], a) for e, a in learning})
+    panels = [(task, algo) for _, task, algo in ranked] or [("none", "")]
     mappings = sorted({_task_and_mapping(e)[1] for e in curves})
     fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4), squeeze=False)
     for ax, (task, algo) in zip(axes[0], panels, strict=True):

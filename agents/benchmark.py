@@ -286,8 +286,7 @@ def sweep(
                 tqdm.write(f"teleop-train: {folder} is finished: kept")
                 continue
             tuned = run_dir(out, env_id, algo, seed)
-            same = one_config and not _refined(env_id, algo)
-            if same and _same_run(tuned, steps, env_kwargs, eval_episodes):
+            if one_config and not _refined(env_id) and _same_run(tuned, steps, env_kwargs, eval_episodes):
                 _copy_run(tuned, folder, label)
                 tqdm.write(f"teleop-train: {folder} is {tuned} (no per-mapping refinement): copied")
                 continue
@@ -318,13 +317,11 @@ def sweep(
     return out
 
 
-def _refined(env_id: str, algo: str) -> bool:
-    """Whether the ID's mapping refines the task's config of ``algo`` or its pilot actions."""
-    from agents.learned import default_config, pilot_actions
+def _refined(env_id: str) -> bool:
+    """Whether the ID's mapping refines its task's training config (``"by_mapping"``)."""
+    from agents.learned import task_config
 
-    return default_config(env_id, algo) != default_config(env_id, algo, by_mapping=False) or pilot_actions(
-        env_id
-    ) != pilot_actions(env_id, by_mapping=False)
+    return task_config(env_id)[1] != task_config(env_id, by_mapping=False)[1]
 
 
 def _same_run(folder: Path, steps: int | None, env_kwargs: dict[str, Any] | None, eval_episodes: int) -> bool:
